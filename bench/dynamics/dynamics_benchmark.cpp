@@ -28,10 +28,28 @@ struct Program {
   std::vector<FeatureConstraint> constraints;
 };
 
-Program MakeProgram(int constraints, bool consistent, std::uint64_t seed) {
+Program MakeProgram(int constraints, bool consistent, std::uint64_t seed, int fixed_features = 0) {
   Program p;
   std::vector<TransitionFeatureMask> masks;
-  if (constraints == 4) {
+  if (fixed_features > 0) {
+    // `constraints` sets spread evenly over the 4-subsets of `fixed_features` features (then
+    // 3-subsets once the 4-subsets run out), so that only the number of constraints varies.
+    p.features = fixed_features;
+    std::vector<TransitionFeatureMask> all;
+    for (int size : {4, 3}) {
+      for (TransitionFeatureMask m = 1; m < irl::FeatureBit(p.features); ++m) {
+        if (irl::FeatureCount(m) == size) all.push_back(m);
+      }
+    }
+    std::size_t four_count = 0;
+    for (const TransitionFeatureMask m : all) four_count += irl::FeatureCount(m) == 4 ? 1 : 0;
+    const auto want = static_cast<std::size_t>(constraints);
+    if (want <= four_count) {
+      for (std::size_t i = 0; i < want; ++i) masks.push_back(all[i * four_count / want]);
+    } else {
+      masks.assign(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(want < all.size() ? want : all.size()));
+    }
+  } else if (constraints == 4) {
     p.features = 4;  // left wheel, right wheel, navigation, floor
     masks = {FeatureBit(0) | FeatureBit(1) | FeatureBit(2) | FeatureBit(3),  // forward
              FeatureBit(1) | FeatureBit(2) | FeatureBit(3),                  // pivot left: right wheel
@@ -65,9 +83,9 @@ Program MakeProgram(int constraints, bool consistent, std::uint64_t seed) {
   return p;
 }
 
-template <bool kExact>
+template <bool kExact, int kFixedFeatures = 0>
 void BM_FeatureProbabilities(benchmark::State& state) {
-  const Program program = MakeProgram(static_cast<int>(state.range(0)), state.range(1) != 0, 7);
+  const Program program = MakeProgram(static_cast<int>(state.range(0)), state.range(1) != 0, 7, kFixedFeatures);
   const auto m = static_cast<std::int32_t>(program.constraints.size());
   std::vector<std::byte> memory(irl::ExactFeatureSolverWorkspace::Bytes(program.features, m) +
                                 irl::BernsteinFeatureSolverWorkspace::Bytes(program.features, m) + 1024);
@@ -109,6 +127,9 @@ void BM_FeatureProbabilities(benchmark::State& state) {
 
 void BM_ExactFeatureProbabilities(benchmark::State& state) { BM_FeatureProbabilities<true>(state); }
 void BM_BernsteinFeatureProbabilities(benchmark::State& state) { BM_FeatureProbabilities<false>(state); }
+// The same with 12 features throughout, so that only the number of constraints grows.
+void BM_ExactFeatureProbabilities12(benchmark::State& state) { BM_FeatureProbabilities<true, 12>(state); }
+void BM_BernsteinFeatureProbabilities12(benchmark::State& state) { BM_FeatureProbabilities<false, 12>(state); }
 
 // Args: {constraints, consistent}. consistent = 1 uses q = the exact product (no sampling noise).
 BENCHMARK(BM_ExactFeatureProbabilities)
@@ -118,6 +139,17 @@ BENCHMARK(BM_ExactFeatureProbabilities)
 BENCHMARK(BM_BernsteinFeatureProbabilities)
     ->ArgNames({"constraints", "consistent"})
     ->ArgsProduct({{4, 124, 496}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
+
+
+// Twelve features whatever the number of constraints (12 = one per feature, 124, 496).
+BENCHMARK(BM_ExactFeatureProbabilities12)
+    ->ArgNames({"constraints", "consistent"})
+    ->ArgsProduct({{12, 124, 496}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BernsteinFeatureProbabilities12)
+    ->ArgNames({"constraints", "consistent"})
+    ->ArgsProduct({{12, 124, 496}, {0, 1}})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -134,12 +134,13 @@ struct BernsteinFeatureSolverWorkspace {
   std::span<double> null_basis{};  ///< F x F, column-major: null vector c is [c * F, (c + 1) * F)
   std::span<double> row_basis{};   ///< F x F, one orthonormal row per rank
   std::span<double> nodes{};       ///< f(v / N)
+  std::span<double> form{};        ///< the Bernstein form's coefficients (detail::BernsteinForm)
   std::span<double> reduced{};     ///< F
 
   [[nodiscard]] static constexpr std::size_t Bytes(std::int32_t features, std::int32_t constraints) {
     const auto f = static_cast<std::size_t>(features > 0 ? features : 1);
     return detail::FeatureProgram::Bytes(features, constraints) + 5 * ArenaBytes<double>(f) +
-           3 * ArenaBytes<double>(f * f) + ArenaBytes<double>(kMaxBernsteinDegree + 1) +
+           3 * ArenaBytes<double>(f * f) + 4 * ArenaBytes<double>(kMaxBernsteinDegree + 1) +
            ArenaBytes<double>(f);
   }
   /// Carves the workspace; fails with kCapacityExceeded if the arena is too small or
@@ -153,6 +154,7 @@ struct BernsteinFeatureSolverWorkspace {
     null_basis = arena.Allocate<double>(f * f);
     row_basis = arena.Allocate<double>(f * f);
     nodes = arena.Allocate<double>(kMaxBernsteinDegree + 1);
+    form = arena.Allocate<double>(3 * (kMaxBernsteinDegree + 1));
     reduced = arena.Allocate<double>(f);
     return arena.failed() ? Status::kCapacityExceeded : Status::kOk;
   }
@@ -160,32 +162,58 @@ struct BernsteinFeatureSolverWorkspace {
 
 namespace detail {
 
-/// B(p), B'(p), B''(p) for the Bernstein polynomial with the given nodes, through the forward
-/// differences of the nodes (no cancellation between monomials). O(N^2).
-inline void BernsteinWithDerivatives(std::span<const double> nodes, double p, double* b, double* b1, double* b2) {
+/// B_N and its first two derivatives in Bernstein form, with the binomials and the forward
+/// differences of the nodes folded into the coefficients once per solve:
+///   B^(k)(p) = sum_{v=0}^{N-k} coefficient_k[v] p^v (1 - p)^(N - k - v),
+///   coefficient_k[v] = N! / (N - k)! * Delta^k f(v / N) * C(N - k, v),
+/// so that an evaluation is O(N) and no monomials cancel.
+struct BernsteinForm {
+  int degree = 0;
+  std::span<const double> value{};   ///< N + 1 coefficients
+  std::span<const double> first{};   ///< N coefficients (empty for N = 0)
+  std::span<const double> second{};  ///< N - 1 coefficients (empty for N < 2)
+};
+
+/// Builds the form from the nodes f(v / N) into `storage` (at least 3 (N + 1) doubles).
+inline BernsteinForm MakeBernsteinForm(std::span<const double> nodes, std::span<double> storage) {
   const int n = static_cast<int>(nodes.size()) - 1;
-  auto basis_sum = [p](int degree, auto&& coefficient) {
-    // sum_v coefficient(v) C(degree, v) p^v (1 - p)^(degree - v)
+  const auto un = static_cast<std::size_t>(n);
+  const std::span<double> c0 = storage.subspan(0, un + 1);
+  const std::span<double> c1 = storage.subspan(un + 1, un);
+  const std::span<double> c2 = storage.subspan(2 * un + 1, n >= 2 ? un - 1 : 0);
+  for (int v = 0; v <= n; ++v) c0[static_cast<std::size_t>(v)] = nodes[static_cast<std::size_t>(v)] * BinomialCoefficient(n, v);
+  for (int v = 0; v < n; ++v) {
+    const auto i = static_cast<std::size_t>(v);
+    c1[i] = static_cast<double>(n) * (nodes[i + 1] - nodes[i]) * BinomialCoefficient(n - 1, v);
+  }
+  for (int v = 0; v + 1 < n; ++v) {
+    const auto i = static_cast<std::size_t>(v);
+    c2[i] = static_cast<double>(n) * static_cast<double>(n - 1) * (nodes[i + 2] - 2.0 * nodes[i + 1] + nodes[i]) *
+            BinomialCoefficient(n - 2, v);
+  }
+  return BernsteinForm{n, c0, c1, c2};
+}
+
+/// B(p), and B'(p) and B''(p) when the pointers are not null. O(N).
+inline void EvaluateBernstein(const BernsteinForm& form, double p, double* b, double* b1, double* b2) {
+  double pw[kMaxBernsteinDegree + 1];
+  double qw[kMaxBernsteinDegree + 1];
+  const auto n = static_cast<std::size_t>(form.degree);
+  pw[0] = 1.0;
+  qw[0] = 1.0;
+  for (std::size_t k = 1; k <= n; ++k) {
+    pw[k] = pw[k - 1] * p;
+    qw[k] = qw[k - 1] * (1.0 - p);
+  }
+  auto sum = [&](std::span<const double> c) {
+    const std::size_t top = c.size() - 1;  // the degree of this derivative's form
     double total = 0.0;
-    double pv = 1.0;
-    for (int v = 0; v <= degree; ++v) {
-      double qv = 1.0;
-      for (int k = 0; k < degree - v; ++k) qv *= 1.0 - p;
-      total += coefficient(v) * BinomialCoefficient(degree, v) * pv * qv;
-      pv *= p;
-    }
+    for (std::size_t v = 0; v < c.size(); ++v) total += c[v] * pw[v] * qw[top - v];
     return total;
   };
-  *b = basis_sum(n, [&](int v) { return nodes[static_cast<std::size_t>(v)]; });
-  *b1 = n >= 1 ? static_cast<double>(n) * basis_sum(n - 1, [&](int v) {
-    return nodes[static_cast<std::size_t>(v + 1)] - nodes[static_cast<std::size_t>(v)];
-  })
-               : 0.0;
-  *b2 = n >= 2 ? static_cast<double>(n) * static_cast<double>(n - 1) * basis_sum(n - 2, [&](int v) {
-    return nodes[static_cast<std::size_t>(v + 2)] - 2.0 * nodes[static_cast<std::size_t>(v + 1)] +
-           nodes[static_cast<std::size_t>(v)];
-  })
-               : 0.0;
+  *b = sum(form.value);
+  if (b1 != nullptr) *b1 = form.first.empty() ? 0.0 : sum(form.first);
+  if (b2 != nullptr) *b2 = form.second.empty() ? 0.0 : sum(form.second);
 }
 
 inline constexpr double kLogHalf = -0.69314718055994530942;
@@ -273,6 +301,7 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
   const auto n = static_cast<std::size_t>(program.free);
   const std::span<double> nodes = workspace.nodes.first(static_cast<std::size_t>(options.degree) + 1);
   IRL_RETURN_IF_ERROR(BernsteinEntropyNodes(options.degree, options.constant, nodes));
+  const detail::BernsteinForm bernstein = detail::MakeBernsteinForm(nodes, workspace.form);
   auto write_answer = [&](std::span<const double> y) {
     for (std::size_t i = 0; i < n; ++i) probabilities[static_cast<std::size_t>(program.feature_of_free[i])] = Exp(y[i]);
     sum.constraint_residual = FeatureConstraintResidual(constraints, probabilities);
@@ -296,15 +325,22 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
     const double b = q > 0.0 ? Log(q) : floor;
     program.q[j] = b < floor ? floor : b;  // q now holds log q
   }
+  // Start from the mean over each feature's constraints of log q_n / |xi_n|, in one pass over
+  // the constraints (the per-feature sums go where y and y_trial will be).
   for (std::size_t i = 0; i < n; ++i) {
-    double sum_b = 0.0;
-    int count = 0;
-    for (std::size_t j = 0; j < m; ++j) {
-      if ((program.mask[j] & FeatureBit(static_cast<int>(i))) == 0) continue;
-      sum_b += program.q[j] / static_cast<double>(FeatureCount(program.mask[j]));
-      ++count;
+    y[i] = 0.0;
+    yt[i] = 0.0;
+  }
+  for (std::size_t j = 0; j < m; ++j) {
+    const double share = program.q[j] / static_cast<double>(FeatureCount(program.mask[j]));
+    for (TransitionFeatureMask bits = program.mask[j]; bits != 0; bits &= bits - 1) {
+      const auto i = static_cast<std::size_t>(__builtin_ctzll(bits));
+      y[i] += share;
+      yt[i] += 1.0;
     }
-    double guess = count > 0 ? sum_b / count : -0.01;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double guess = yt[i] > 0.0 ? y[i] / yt[i] : -0.01;
     const double lo = 0.98 * detail::kLogHalf;
     const double hi = 0.02 * detail::kLogHalf;
     y[i] = guess < lo ? lo : (guess > hi ? hi : guess);
@@ -316,29 +352,58 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
     return true;
   };
 
-  // Phase I: weighted least squares in log space inside the box.
-  auto fit_value = [&](std::span<const double> v) {
-    double total = 0.0;
-    for (std::size_t j = 0; j < m; ++j) {
-      double r = -program.q[j];
-      for (TransitionFeatureMask bits = program.mask[j]; bits != 0; bits &= bits - 1) {
-        r += v[static_cast<std::size_t>(__builtin_ctzll(bits))];
-      }
-      total += program.weight[j] * r * r;
-    }
-    return total;
-  };
-  // A^T W A, which does not change during phase I (kept where the null basis goes later).
+  // Phase I: weighted least squares in log space inside the box. The normal matrix
+  // N = A^T W A and c = A^T W log q are formed once; N = R^T R by a semidefinite Cholesky
+  // factorisation (a pivot that rounding leaves at zero marks a column that depends on earlier
+  // ones, and its row of R is zero), and R^T d = c. Then
+  //   sum_n w_n (a_n . y - log q_n)^2 = |R y - d|^2 + const,
+  // so the fit, its gradient 2 R^T (R y - d) and its Hessian 2 N cost O(F^2) per evaluation
+  // whatever the number of constraints, and the norm of a difference keeps the precision that
+  // the large barrier weights of the last rounds need (expanding the quadratic would not).
   const std::span<double> normal = workspace.null_basis.first(n * n);
+  const std::span<double> r_factor = workspace.row_basis.first(n * n);
+  const std::span<double> normal_rhs = curv;           // c; curvature is unused until phase II
+  const std::span<double> fit_rhs = workspace.reduced.first(n);  // d
   for (std::size_t k = 0; k < n * n; ++k) normal[k] = 0.0;
+  for (std::size_t i = 0; i < n; ++i) normal_rhs[i] = 0.0;
   for (std::size_t j = 0; j < m; ++j) {
+    const double wq = program.weight[j] * program.q[j];
     for (TransitionFeatureMask bits = program.mask[j]; bits != 0; bits &= bits - 1) {
       const auto a = static_cast<std::size_t>(__builtin_ctzll(bits));
+      normal_rhs[a] += wq;
       for (TransitionFeatureMask other = program.mask[j]; other != 0; other &= other - 1) {
         normal[a * n + static_cast<std::size_t>(__builtin_ctzll(other))] += program.weight[j];
       }
     }
   }
+  double largest_pivot = 0.0;
+  for (std::size_t i = 0; i < n; ++i) largest_pivot = normal[i * n + i] > largest_pivot ? normal[i * n + i] : largest_pivot;
+  for (std::size_t j = 0; j < n; ++j) {
+    double pivot = normal[j * n + j];
+    for (std::size_t k = 0; k < j; ++k) pivot -= r_factor[k * n + j] * r_factor[k * n + j];
+    for (std::size_t i = 0; i < n; ++i) r_factor[j * n + i] = 0.0;
+    fit_rhs[j] = 0.0;
+    if (!(pivot > 1e-10 * largest_pivot)) continue;
+    const double diagonal = Sqrt(pivot);
+    r_factor[j * n + j] = diagonal;
+    for (std::size_t i = j + 1; i < n; ++i) {
+      double v = normal[j * n + i];
+      for (std::size_t k = 0; k < j; ++k) v -= r_factor[k * n + j] * r_factor[k * n + i];
+      r_factor[j * n + i] = v / diagonal;
+    }
+    double v = normal_rhs[j];
+    for (std::size_t k = 0; k < j; ++k) v -= r_factor[k * n + j] * fit_rhs[k];
+    fit_rhs[j] = v / diagonal;
+  }
+  auto fit_value = [&](std::span<const double> v) {
+    double total = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      double r = -fit_rhs[j];
+      for (std::size_t i = j; i < n; ++i) r += r_factor[j * n + i] * v[i];
+      total += r * r;
+    }
+    return total;
+  };
   double t = options.initial_barrier;
   bool fit_done = false;
   while (!fit_done) {
@@ -357,15 +422,11 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
         g[i] = -1.0 / y[i] - 1.0 / b;
         hess[i * n + i] += 1.0 / (a * a) + 1.0 / (b * b);
       }
-      for (std::size_t j = 0; j < m; ++j) {
-        double r = -program.q[j];
-        for (TransitionFeatureMask bits = program.mask[j]; bits != 0; bits &= bits - 1) {
-          r += y[static_cast<std::size_t>(__builtin_ctzll(bits))];
-        }
-        const double wr = 2.0 * t * program.weight[j] * r;
-        for (TransitionFeatureMask bits = program.mask[j]; bits != 0; bits &= bits - 1) {
-          g[static_cast<std::size_t>(__builtin_ctzll(bits))] += wr;
-        }
+      for (std::size_t j = 0; j < n; ++j) {
+        double r = -fit_rhs[j];
+        for (std::size_t i = j; i < n; ++i) r += r_factor[j * n + i] * y[i];
+        const double tr = 2.0 * t * r;
+        for (std::size_t i = j; i < n; ++i) g[i] += tr * r_factor[j * n + i];
       }
       if (detail::CholeskyFactor(hess, n) != Status::kOk) {
         // t is so large that 2 t A^T W A + D lost its positive definiteness to rounding: the
@@ -386,15 +447,23 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
     t *= options.barrier_growth;
   }
 
-  // Null space of the constraint rows, by Gram-Schmidt: first an orthonormal basis of the row
-  // space, then the unit vectors orthogonalised against it and against each other.
-  const std::span<double> rows = workspace.row_basis.first(n * n);
+  // Null space of the constraint rows, by Gram-Schmidt: the non-zero rows of R span the same
+  // space as the constraint rows (N = R^T R = A^T W A), so an orthonormal basis of the row space
+  // comes from at most F rows whatever the number of constraints; then the unit vectors are
+  // orthogonalised against it and against each other. The basis overwrites R in place (row j is
+  // read before any row at or after it is written).
+  const std::span<double> rows = r_factor;
   const std::span<double> z = workspace.null_basis.first(n * n);
   std::size_t rank = 0;
-  for (std::size_t j = 0; j < m && rank < n; ++j) {
+  for (std::size_t j = 0; j < n && rank < n; ++j) {
+    double original = 0.0;
+    for (std::size_t i = 0; i < n; ++i) original += r_factor[j * n + i] * r_factor[j * n + i];
+    if (original == 0.0) continue;
+    original = Sqrt(original);
     double* r = &rows[rank * n];
-    for (std::size_t i = 0; i < n; ++i) r[i] = (program.mask[j] & FeatureBit(static_cast<int>(i))) != 0 ? 1.0 : 0.0;
-    const double original = Sqrt(static_cast<double>(FeatureCount(program.mask[j])));
+    if (rank != j) {
+      for (std::size_t i = 0; i < n; ++i) r[i] = r_factor[j * n + i];
+    }
     for (int pass = 0; pass < 2; ++pass) {
       for (std::size_t b = 0; b < rank; ++b) {
         double dot = 0.0;
@@ -439,9 +508,7 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
     double total = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       double b = 0.0;
-      double b1 = 0.0;
-      double b2 = 0.0;
-      detail::BernsteinWithDerivatives(nodes, Exp(v[i]), &b, &b1, &b2);
+      detail::EvaluateBernstein(bernstein, Exp(v[i]), &b, nullptr, nullptr);
       total += b;
     }
     return total;
@@ -463,7 +530,7 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
         double b = 0.0;
         double b1 = 0.0;
         double b2 = 0.0;
-        detail::BernsteinWithDerivatives(nodes, p, &b, &b1, &b2);
+        detail::EvaluateBernstein(bernstein, p, &b, &b1, &b2);
         const double a = -y[i];
         const double c = y[i] - detail::kLogHalf;
         g[i] = t * p * b1 - 1.0 / y[i] - 1.0 / c;
