@@ -106,6 +106,9 @@ struct Agreement {
   double dual_difference = 0.0;
   int aeg_evaluations = 0;
   int lbfgs_evaluations = 0;
+  double core_lbfgs_weight_difference = 0.0;  ///< the core's L-BFGS against Ceres'
+  double core_lbfgs_dual_difference = 0.0;
+  int core_lbfgs_evaluations = 0;
 };
 
 /// Solves MaxEnt from zero weights with both solvers on a random MDP and compares.
@@ -136,14 +139,29 @@ Agreement CompareSolvers(const RandomMdpOptions& options, std::uint64_t seed, in
   // The summary's dual is the scaled dual at the returned weights.
   EXPECT_NEAR(lbfgs_summary.best_value, ScaledDual(mdp, problem, lbfgs), 1e-14);
 
+  // The core's own L-BFGS (MaxEntOptimizer::kLbfgs) to the same tolerance.
+  MaxEntOptions core_options;
+  core_options.method = MaxEntOptimizer::kLbfgs;
+  core_options.lbfgs.gradient_tolerance = 1e-8;
+  core_options.lbfgs.function_tolerance = 0.0;
+  std::vector<double> core(features, 0.0);
+  OptimizerSummary core_summary;
+  EXPECT_EQ(SolveMaxEnt(mdp, problem.stats, core_options, problem.workspace, core, &core_summary), Status::kOk);
+  EXPECT_EQ(core_summary.termination, Termination::kConverged);
+  EXPECT_LE(core_summary.gradient_norm, 1e-8);
+  result.core_lbfgs_weight_difference = MaxDifference(core, lbfgs);
+  result.core_lbfgs_dual_difference = std::fabs(ScaledDual(mdp, problem, core) - ScaledDual(mdp, problem, lbfgs));
+  result.core_lbfgs_evaluations = core_summary.evaluations;
+
   result.weight_difference = MaxDifference(aeg, lbfgs);
   result.dual_difference = std::fabs(ScaledDual(mdp, problem, aeg) - ScaledDual(mdp, problem, lbfgs));
   result.aeg_evaluations = aeg_summary.evaluations;
   result.lbfgs_evaluations = lbfgs_summary.evaluations;
   std::printf("seed %2llu, %2d states: |w_aeg - w_lbfgs| = %.2e, |dual difference| = %.2e, dual evaluations: "
-              "AEG %d, L-BFGS %d\n  %s\n",
+              "AEG %d, L-BFGS %d, core L-BFGS %d (|w - w_ceres| = %.2e)\n  %s\n",
               static_cast<unsigned long long>(seed), options.states, result.weight_difference,
               result.dual_difference, result.aeg_evaluations, result.lbfgs_evaluations,
+              result.core_lbfgs_evaluations, result.core_lbfgs_weight_difference,
               lbfgs_summary.BriefReport().c_str());
   return result;
 }
@@ -158,6 +176,10 @@ TEST(MaxEntLbfgs, ReachesTheWeightsAndDualOfAdaptiveExponentiatedGradient) {
     EXPECT_LE(a.dual_difference, 1e-10) << "seed " << seed;
     // Far fewer dual evaluations: at least five times fewer on every problem.
     EXPECT_LE(5 * a.lbfgs_evaluations, a.aeg_evaluations) << "seed " << seed;
+    // The core's L-BFGS lands on Ceres' answer, in about as many evaluations.
+    EXPECT_LE(a.core_lbfgs_weight_difference, 1e-5) << "seed " << seed;
+    EXPECT_LE(a.core_lbfgs_dual_difference, 1e-12) << "seed " << seed;
+    EXPECT_LE(a.core_lbfgs_evaluations, 3 * a.lbfgs_evaluations) << "seed " << seed;
     aeg_total += a.aeg_evaluations;
     lbfgs_total += a.lbfgs_evaluations;
   }
@@ -477,7 +499,7 @@ TEST(HiddenDataEmLbfgs, StopsAtTheEmDeadline) {
   for (const double x : weights) EXPECT_TRUE(std::isfinite(x));
 }
 
-// ---- The irl program with --mstep lbfgs -------------------------------------------------------
+// ---- The irl program with --m-step lbfgs -------------------------------------------------------
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
@@ -491,7 +513,7 @@ TEST(IrlProgramLbfgs, LearnWithTheLbfgsMStepMatchesAegOnEveryMaxEntLearner) {
   ASSERT_EQ(Irl(dir, "example --out ex").status, 0);
   const std::string sample = "sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 30 --length 12 --seed 4";
   ASSERT_EQ(Irl(dir, sample + " --out full.csv").status, 0);
-  ASSERT_EQ(Irl(dir, sample + " --hide-states 2,3 --out occluded.csv").status, 0);
+  ASSERT_EQ(Irl(dir, sample + " --hidden-states 2,3 --out occluded.csv").status, 0);
   const std::vector<std::pair<std::string, std::string>> runs = {
       {"maxent", "full.csv"},          {"maxent-drop", "occluded.csv"},   {"hdem-enumerate", "occluded.csv"},
       {"hdem-exact", "occluded.csv"},  {"hdem-gibbs", "occluded.csv"},    {"hdem-blocked", "occluded.csv"},
@@ -500,7 +522,7 @@ TEST(IrlProgramLbfgs, LearnWithTheLbfgsMStepMatchesAegOnEveryMaxEntLearner) {
     SCOPED_TRACE(algorithm);
     const std::string hidden = demos == "occluded.csv" ? " --hidden-states 2,3" : "";
     const std::string learn = "learn --mdp ex/mdp.json --demos " + demos + " --algorithm " + algorithm + hidden;
-    const Outcome lbfgs = Irl(dir, learn + " --mstep lbfgs --out lbfgs.json");
+    const Outcome lbfgs = Irl(dir, learn + " --m-step lbfgs --out lbfgs.json");
     ASSERT_EQ(lbfgs.status, 0) << lbfgs.err;
     const std::string method = algorithm.rfind("hdem-", 0) == 0 ? " with M-step lbfgs" : " with optimizer lbfgs";
     EXPECT_NE(lbfgs.err.find("irl learn: " + algorithm + method + " on 30 trajectories"), std::string::npos)
@@ -531,10 +553,10 @@ TEST(IrlProgramLbfgs, LbfgsStopsAtTheDeadline) {
   const fs::path dir = testing::ScratchDirectory();
   ASSERT_EQ(Irl(dir, "example --out ex").status, 0);
   ASSERT_EQ(Irl(dir, "sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 30 --length 12 --seed 4 "
-                     "--hide-states 2,3 --out occluded.csv")
+                     "--hidden-states 2,3 --out occluded.csv")
                 .status,
             0);
-  const Outcome outcome = Irl(dir, "learn --mdp ex/mdp.json --demos occluded.csv --algorithm hdem-exact --mstep lbfgs "
+  const Outcome outcome = Irl(dir, "learn --mdp ex/mdp.json --demos occluded.csv --algorithm hdem-exact --m-step lbfgs "
                                    "--restarts 100000 --max-seconds 0.05");
   ASSERT_EQ(outcome.status, 0) << outcome.err;
   const Json result = Json::parse(outcome.out);

@@ -80,7 +80,9 @@ TEST(MaxEntDual, DiscountedGradientMatchesFiniteDifferences) {
   }
 }
 
-TEST(MaxEnt, MatchesTheExpertsFeatureCountsAndRecoversItsBehaviour) {
+class MaxEntOptimizers : public ::testing::TestWithParam<MaxEntOptimizer> {};
+
+TEST_P(MaxEntOptimizers, MatchTheExpertsFeatureCountsAndRecoverItsBehaviour) {
   int good = 0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     SCOPED_TRACE(::testing::Message() << "seed " << seed);
@@ -94,6 +96,7 @@ TEST(MaxEnt, MatchesTheExpertsFeatureCountsAndRecoversItsBehaviour) {
     double norm0 = 0.0;
     for (const double g : g0) norm0 = std::fmax(norm0, std::fabs(g) / 10.0);
     MaxEntOptions options;
+    options.method = GetParam();
     options.optimizer.max_iterations = 3000;
     options.optimizer.gradient_tolerance = 1e-4;
     OptimizerSummary summary;
@@ -120,6 +123,9 @@ TEST(MaxEnt, MatchesTheExpertsFeatureCountsAndRecoversItsBehaviour) {
   }
   EXPECT_GE(good, 8);
 }
+
+INSTANTIATE_TEST_SUITE_P(AegAndLbfgs, MaxEntOptimizers,
+                         ::testing::Values(MaxEntOptimizer::kAdaptiveExponentiatedGradient, MaxEntOptimizer::kLbfgs));
 
 }  // namespace
 }  // namespace irl

@@ -25,14 +25,29 @@
 
 namespace irl {
 
+/// The optimiser of SolveMaxEnt.
+enum class MaxEntOptimizer : std::uint8_t {
+  kAdaptiveExponentiatedGradient,  ///< Eq. 2.23, the dissertation's (MaxEntOptions::optimizer)
+  kLbfgs,                          ///< limited-memory BFGS (MaxEntOptions::lbfgs)
+};
+
+/// Largest L-BFGS memory a MaxEntWorkspace holds.
+inline constexpr int kMaxEntLbfgsMemory = 8;
+
 struct MaxEntOptions {
   AegOptions optimizer{};
+  MaxEntOptimizer method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
+  /// Used when method is kLbfgs; memory at most kMaxEntLbfgsMemory.
+  LbfgsOptions lbfgs{};
   /// Discount inside the learner's model; 1 is the undiscounted MaxEnt program. Must equal the
   /// discount passed to ComputeDemonstrationStatistics.
   double discount = 1.0;
 
   [[nodiscard]] Status Validate() const {
     if (!(discount >= 0.0 && discount <= 1.0)) return Status::kInvalidOptions;
+    if (method == MaxEntOptimizer::kLbfgs) {
+      return lbfgs.memory <= kMaxEntLbfgsMemory ? lbfgs.Validate() : Status::kInvalidOptions;
+    }
     return optimizer.Validate();
   }
 };
@@ -46,6 +61,7 @@ struct MaxEntWorkspace {
   SoftValueIterationWorkspace soft{};
   VisitationWorkspace visitation{};
   AegWorkspace aeg{};
+  LbfgsWorkspace lbfgs{};
   int max_horizon = 0;
 
   [[nodiscard]] static constexpr std::size_t Bytes(const MdpSizes& z, int max_horizon) {
@@ -54,7 +70,7 @@ struct MaxEntWorkspace {
            ArenaBytes<double>(static_cast<std::size_t>(z.states)) +
            ArenaBytes<double>(static_cast<std::size_t>(z.features > 0 ? z.features : 1)) +
            SoftValueIterationWorkspace::Bytes(z.states, z.actions) + VisitationWorkspace::Bytes(z.states) +
-           AegWorkspace::Bytes(z.features);
+           AegWorkspace::Bytes(z.features) + LbfgsWorkspace::Bytes(z.features, kMaxEntLbfgsMemory);
   }
   [[nodiscard]] Status Create(Arena& arena, const MdpSizes& z, int horizon_capacity) {
     const std::size_t rows = z.rows();
@@ -65,6 +81,7 @@ struct MaxEntWorkspace {
     IRL_RETURN_IF_ERROR(soft.Create(arena, z.states, z.actions));
     IRL_RETURN_IF_ERROR(visitation.Create(arena, z.states));
     IRL_RETURN_IF_ERROR(aeg.Create(arena, z.features));
+    IRL_RETURN_IF_ERROR(lbfgs.Create(arena, z.features, kMaxEntLbfgsMemory));
     max_horizon = horizon_capacity;
     return arena.failed() ? Status::kCapacityExceeded : Status::kOk;
   }
@@ -110,7 +127,7 @@ struct MaxEntWorkspace {
 }
 
 /// MaxEnt IRL: minimises the dual from the weights passed in (usually zero) with adaptive
-/// exponentiated gradient, the objective scaled by 1 / TotalStepWeight so that gradient
+/// exponentiated gradient or L-BFGS (options.method), the objective scaled by 1 / TotalStepWeight so that gradient
 /// components are per-step feature differences. On return `weights` holds the best point and
 /// the workspace its policy. Fails with kInvalidOptions, kInvalidArgument, kCapacityExceeded or
 /// kNumericalFailure.
@@ -125,7 +142,11 @@ struct MaxEntWorkspace {
     for (double& g : gradient) g *= scale;
     return Status::kOk;
   };
-  IRL_RETURN_IF_ERROR(MinimizeAeg(objective, options.optimizer, workspace.aeg, weights, summary));
+  if (options.method == MaxEntOptimizer::kLbfgs) {
+    IRL_RETURN_IF_ERROR(MinimizeLbfgs(objective, options.lbfgs, workspace.lbfgs, weights, summary));
+  } else {
+    IRL_RETURN_IF_ERROR(MinimizeAeg(objective, options.optimizer, workspace.aeg, weights, summary));
+  }
   // Leave the policy of the returned weights in the workspace.
   double dual = 0.0;
   return EvaluateMaxEntDual(mdp, stats, options.discount, weights, workspace, &dual, {});

@@ -23,6 +23,9 @@ struct OptimizerSummary {
   double best_value = 0.0;       ///< objective at the returned point
   double gradient_norm = 0.0;    ///< max-norm of the gradient at the returned point (gradient methods)
   Termination termination = Termination::kIterationLimit;
+  /// State-distribution push-forwards (one O(S A K) step of Eq. 6.15's recursion) that the
+  /// stochastic M-steps made; 0 for the other optimisers.
+  std::int64_t visitation_steps = 0;
 };
 
 /// Adaptive exponentiated gradient descent with path-length bounds (Steinhardt and Liang; Eq.
@@ -178,6 +181,208 @@ template <class Objective>
   sum.best_value = best_value;
   sum.gradient_norm = best_gradient;
   return Status::kOk;
+}
+
+/// Limited-memory BFGS (Nocedal 1980; Nocedal and Wright, Numerical Optimization, Algorithm
+/// 7.4) with a backtracking Armijo line search, for smooth convex objectives with a gradient,
+/// such as the MaxEnt dual. Allocation-free: the history of `memory` pairs lives in the
+/// workspace.
+struct LbfgsOptions {
+  int memory = 8;             ///< (s, y) pairs kept, 1 to the workspace's capacity
+  int max_iterations = 200;   ///< accepted steps
+  /// Converged when the max-norm of the gradient is at most this.
+  double gradient_tolerance = 1e-6;
+  /// Also converged when an accepted step lowers the objective by at most
+  /// function_tolerance * (1 + |f|). A deterministic expert's MaxEnt dual only approaches its
+  /// infimum as the weights grow, and this rule is what ends that solve.
+  double function_tolerance = 1e-12;
+  /// Bound on |x_i|: trial points are clipped to [-max_magnitude, max_magnitude].
+  double max_magnitude = 1e4;
+  int max_line_search = 40;  ///< step halvings per iteration before the solve gives up
+  Deadline deadline{};
+
+  [[nodiscard]] Status Validate() const {
+    return (memory >= 1 && max_iterations >= 1 && gradient_tolerance >= 0.0 && function_tolerance >= 0.0 &&
+            max_magnitude > 0.0 && max_line_search >= 1)
+               ? Status::kOk
+               : Status::kInvalidOptions;
+  }
+};
+
+struct LbfgsWorkspace {
+  std::span<double> s{};          ///< memory x n: x_{k+1} - x_k, oldest first in ring order
+  std::span<double> y{};          ///< memory x n: g_{k+1} - g_k
+  std::span<double> rho{};        ///< memory: 1 / (y . s)
+  std::span<double> alpha{};      ///< memory: two-loop coefficients
+  std::span<double> gradient{};   ///< n
+  std::span<double> direction{};  ///< n
+  std::span<double> trial{};      ///< n
+  std::span<double> trial_gradient{};  ///< n
+  int capacity = 0;               ///< largest memory the workspace holds
+
+  [[nodiscard]] static constexpr std::size_t Bytes(std::int32_t dimension, int memory) {
+    const auto n = static_cast<std::size_t>(dimension > 0 ? dimension : 1);
+    const auto m = static_cast<std::size_t>(memory > 0 ? memory : 1);
+    return 2 * ArenaBytes<double>(m * n) + 2 * ArenaBytes<double>(m) + 4 * ArenaBytes<double>(n);
+  }
+  [[nodiscard]] Status Create(Arena& arena, std::int32_t dimension, int memory) {
+    if (dimension < 0 || memory < 1) return Status::kInvalidArgument;
+    const auto n = static_cast<std::size_t>(dimension);
+    const auto m = static_cast<std::size_t>(memory);
+    s = arena.Allocate<double>(m * n);
+    y = arena.Allocate<double>(m * n);
+    rho = arena.Allocate<double>(m);
+    alpha = arena.Allocate<double>(m);
+    gradient = arena.Allocate<double>(n);
+    direction = arena.Allocate<double>(n);
+    trial = arena.Allocate<double>(n);
+    trial_gradient = arena.Allocate<double>(n);
+    capacity = memory;
+    return arena.failed() ? Status::kCapacityExceeded : Status::kOk;
+  }
+};
+
+/// Minimises `objective` (the same signature as for MinimizeAeg) from the point in `x`; on
+/// return `x` holds the last accepted point, which has the lowest value evaluated. The first
+/// step is scaled so that no coordinate moves by more than 1; later ones start from the
+/// unit step of the quasi-Newton direction with Oren-Luenberger scaling s.y / y.y, halved until
+/// f(x + a d) <= f(x) + 1e-4 a g.d. A pair with y.s <= 0 is skipped, and a direction that is not
+/// one of descent resets the history. O(max_iterations (evaluations + memory n)).
+/// Fails with kInvalidOptions, kCapacityExceeded (workspace), kNumericalFailure (the objective
+/// is not finite at the start), or the objective's own status.
+template <class Objective>
+[[nodiscard]] Status MinimizeLbfgs(Objective&& objective, const LbfgsOptions& options, LbfgsWorkspace& workspace,
+                                   std::span<double> x, OptimizerSummary* summary) {
+  IRL_RETURN_IF_ERROR(options.Validate());
+  const std::size_t n = x.size();
+  if (options.memory > workspace.capacity || workspace.gradient.size() < n ||
+      workspace.s.size() < static_cast<std::size_t>(options.memory) * n) {
+    return Status::kCapacityExceeded;
+  }
+  OptimizerSummary local;
+  OptimizerSummary& sum = summary != nullptr ? *summary : local;
+  sum = OptimizerSummary{};
+  const std::span<double> g = workspace.gradient.first(n);
+  const std::span<double> d = workspace.direction.first(n);
+  const std::span<double> xt = workspace.trial.first(n);
+  const std::span<double> gt = workspace.trial_gradient.first(n);
+  const auto memory = static_cast<std::size_t>(options.memory);
+  auto max_norm = [n](std::span<const double> v) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < n; ++i) m = Abs(v[i]) > m ? Abs(v[i]) : m;
+    return m;
+  };
+  // A coordinate held at its bound by a gradient that pushes it outward is fixed: it takes no
+  // part in the direction, and its gradient component counts as zero for convergence.
+  const double bound = options.max_magnitude;
+  auto held = [bound](double xi, double gi) { return (xi >= bound && gi < 0.0) || (xi <= -bound && gi > 0.0); };
+  auto projected_norm = [&](std::span<const double> at, std::span<const double> v) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!held(at[i], v[i])) m = Abs(v[i]) > m ? Abs(v[i]) : m;
+    }
+    return m;
+  };
+  double f = 0.0;
+  IRL_RETURN_IF_ERROR(objective(std::span<const double>(x), &f, g));
+  ++sum.evaluations;
+  if (!IsFinite(f) || !IsFinite(max_norm(g))) return Status::kNumericalFailure;
+  double norm = projected_norm(x, g);
+  std::size_t stored = 0;  // pairs in the history
+  std::size_t newest = 0;  // ring index of the newest pair
+  auto finish = [&](Termination why) {
+    sum.termination = why;
+    sum.best_value = f;
+    sum.gradient_norm = norm;
+    return Status::kOk;
+  };
+  if (norm <= options.gradient_tolerance) return finish(Termination::kConverged);
+  for (int it = 0; it < options.max_iterations; ++it) {
+    if (options.deadline.Expired()) return finish(Termination::kDeadline);
+    // Two-loop recursion: d = -H g.
+    for (std::size_t i = 0; i < n; ++i) d[i] = -g[i];
+    for (std::size_t k = 0; k < stored; ++k) {
+      const std::size_t j = (newest + memory - k) % memory;
+      double a = 0.0;
+      for (std::size_t i = 0; i < n; ++i) a += workspace.s[j * n + i] * d[i];
+      a *= workspace.rho[j];
+      workspace.alpha[j] = a;
+      for (std::size_t i = 0; i < n; ++i) d[i] -= a * workspace.y[j * n + i];
+    }
+    if (stored > 0) {
+      double yy = 0.0;
+      for (std::size_t i = 0; i < n; ++i) yy += workspace.y[newest * n + i] * workspace.y[newest * n + i];
+      const double gamma = 1.0 / (workspace.rho[newest] * yy);
+      for (std::size_t i = 0; i < n; ++i) d[i] *= gamma;
+    } else {
+      const double scale = norm > 1.0 ? 1.0 / norm : 1.0;
+      for (std::size_t i = 0; i < n; ++i) d[i] *= scale;
+    }
+    for (std::size_t k = stored; k-- > 0;) {
+      const std::size_t j = (newest + memory - k) % memory;
+      double b = 0.0;
+      for (std::size_t i = 0; i < n; ++i) b += workspace.y[j * n + i] * d[i];
+      b *= workspace.rho[j];
+      for (std::size_t i = 0; i < n; ++i) d[i] += (workspace.alpha[j] - b) * workspace.s[j * n + i];
+    }
+    double slope = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (held(x[i], g[i])) d[i] = 0.0;
+      slope += g[i] * d[i];
+    }
+    if (!(slope < 0.0)) {
+      // Not a descent direction (rounding in the history): start again from steepest descent.
+      stored = 0;
+      const double scale = norm > 1.0 ? 1.0 / norm : 1.0;
+      slope = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        d[i] = held(x[i], g[i]) ? 0.0 : -g[i] * scale;
+        slope += g[i] * d[i];
+      }
+    }
+    // Backtracking line search.
+    double step = 1.0;
+    double ft = 0.0;
+    bool accepted = false;
+    for (int tries = 0; tries < options.max_line_search; ++tries) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const double v = x[i] + step * d[i];
+        xt[i] = v > options.max_magnitude ? options.max_magnitude : (v < -options.max_magnitude ? -options.max_magnitude : v);
+      }
+      IRL_RETURN_IF_ERROR(objective(std::span<const double>(xt), &ft, gt));
+      ++sum.evaluations;
+      if (IsFinite(ft) && IsFinite(max_norm(gt)) && ft <= f + 1e-4 * step * slope) {
+        accepted = true;
+        break;
+      }
+      step *= 0.5;
+    }
+    if (!accepted) return finish(Termination::kConverged);  // no decrease left at this precision
+    sum.iterations = it + 1;
+    // History update with s = x_t - x, y = g_t - g.
+    double ys = 0.0;
+    for (std::size_t i = 0; i < n; ++i) ys += (xt[i] - x[i]) * (gt[i] - g[i]);
+    if (ys > 1e-300) {
+      const std::size_t slot = stored == 0 ? 0 : (newest + 1) % memory;
+      for (std::size_t i = 0; i < n; ++i) {
+        workspace.s[slot * n + i] = xt[i] - x[i];
+        workspace.y[slot * n + i] = gt[i] - g[i];
+      }
+      workspace.rho[slot] = 1.0 / ys;
+      newest = slot;
+      stored = stored < memory ? stored + 1 : memory;
+    }
+    const double decrease = f - ft;
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = xt[i];
+      g[i] = gt[i];
+    }
+    f = ft;
+    norm = projected_norm(x, g);
+    if (norm <= options.gradient_tolerance) return finish(Termination::kConverged);
+    if (decrease <= options.function_tolerance * (1.0 + Abs(f))) return finish(Termination::kConverged);
+  }
+  return finish(Termination::kIterationLimit);
 }
 
 /// Nelder-Mead downhill simplex (Nelder and Mead 1965; section 2.8.1) with the standard
