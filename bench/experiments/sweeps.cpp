@@ -290,6 +290,16 @@ bool MakeMStepSweep(const ExperimentInfo& info, const Flags& flags, bool timing,
   base.em_iterations = static_cast<int>(flags.Int("em-iterations", timing ? 3 : 30, 1, 1000, error));
   base.weight_tolerance = timing ? 0.0 : base.weight_tolerance;
   base.sgd_iterations = static_cast<int>(flags.Int("sgd-iterations", base.sgd_iterations, 1, 100000000, error));
+  const std::string policy = flags.String("sgd-policy", SgdPolicyName(base.sgd_policy));
+  if (!ParseSgdPolicy(policy, &base.sgd_policy)) {
+    if (error->empty()) *error = "--sgd-policy: \"" + policy + "\" is neither stationary nor time_indexed";
+    return false;
+  }
+  const std::string visitation = flags.String("sgd-visitation", SgdVisitationName(base.sgd_visitation));
+  if (!ParseSgdVisitation(visitation, &base.sgd_visitation)) {
+    if (error->empty()) *error = "--sgd-visitation: \"" + visitation + "\" is neither recursive nor carried";
+    return false;
+  }
   std::vector<MStepMethod> methods;
   for (const std::string& name : SplitCsvLine(flags.String("methods", "sgd,sgd_approx,sgd_empirical"))) {
     MStepMethod m{};
@@ -320,7 +330,9 @@ bool MakeMStepSweep(const ExperimentInfo& info, const Flags& flags, bool timing,
                   (timing ? std::string() : ";length=" + std::to_string(base.length)) +
                   ";e_step=" + EStepMethodName(base.e_step) + ";em_iterations=" + std::to_string(base.em_iterations) +
                   ";weight_tolerance=" + FormatDouble(base.weight_tolerance) +
-                  ";sgd_iterations=" + std::to_string(base.sgd_iterations);
+                  ";sgd_iterations=" + std::to_string(base.sgd_iterations) +
+                  ";sgd_policy=" + SgdPolicyName(base.sgd_policy) +
+                  ";sgd_visitation=" + SgdVisitationName(base.sgd_visitation);
   std::vector<std::vector<std::string>> keys;
   for (const MStepMethod m : methods) {
     for (const int p : points) keys.push_back({MStepMethodName(m), FormatInt(p)});
@@ -447,10 +459,12 @@ const std::vector<ExperimentInfo>& Experiments() {
       {"r7", "Table 4.1", 100, 1000, "--pseudo-count C, --irl-star-evaluations E, --irl-star-start zero|random"},
       {"r8", "Fig. 7.13", 30, 1000,
        "--points K,K,... (occluded states), --methods sgd,sgd_approx,sgd_empirical[,aeg], --trajectories N, "
-       "--length L, --em-iterations K (at most), --sgd-iterations U"},
+       "--length L, --em-iterations K (at most), --sgd-iterations U, --sgd-policy stationary|time_indexed, "
+       "--sgd-visitation recursive|carried"},
       {"r9", "Fig. 7.14", 10, 20,
        "--points L,L,... (trajectory lengths), --methods sgd,sgd_approx,sgd_empirical[,aeg], --trajectories N, "
-       "--em-iterations K (exactly), --sgd-iterations U"},
+       "--em-iterations K (exactly), --sgd-iterations U, --sgd-policy stationary|time_indexed, "
+       "--sgd-visitation recursive|carried"},
       {"r16", "Fig. 7.17", 100, 1000,
        "--trajectories N, --length L, --damaged-wheel P (J's left wheel), --first-visible-cell C (covers R17)"},
       {"r18", "Fig. 7.19", 1110, 1110, "--trajectories N, --length L, --repeats K (solves timed per trial)"},

@@ -265,6 +265,8 @@ MStepOutcome MStepTrialOn(const MStepTrial& setup, std::uint64_t seed) {
   em.e_step = setup.e_step;
   em.m_step_method = setup.method;
   em.stochastic.iterations = setup.sgd_iterations;
+  em.stochastic.policy = setup.sgd_policy;
+  em.stochastic.visitation = setup.sgd_visitation;
   em.restarts = 1;
   em.max_iterations = setup.em_iterations;
   em.weight_tolerance = setup.weight_tolerance;
@@ -291,9 +293,12 @@ MStepOutcome MStepTrialOn(const MStepTrial& setup, std::uint64_t seed) {
         std::span<const double>(workspace.step_marginals).first(mdp.sizes.rows() * static_cast<std::size_t>(length));
     const Stopwatch m_clock;
     const ThreadCpuStopwatch m_cpu;
-    status = SolveStochasticMStep(mdp, marginals, length, sgd, workspace.maxent, workspace.stochastic, again, nullptr);
+    OptimizerSummary m_summary;
+    status = SolveStochasticMStep(mdp, marginals, length, sgd, workspace.maxent, workspace.stochastic, again,
+                                  &m_summary);
     outcome.m_step_seconds = m_clock.Seconds();
     outcome.m_step_cpu_seconds = m_cpu.Seconds();
+    outcome.m_step_visitation_steps = m_summary.visitation_steps;
     if (status != Status::kOk) return fail(status);
   } else {
     outcome.m_step_seconds = kNan;
@@ -388,6 +393,34 @@ bool ParseMStepMethod(const std::string& name, MStepMethod* method) {
                               MStepMethod::kSgdApprox, MStepMethod::kSgdEmpirical}) {
     if (name == MStepMethodName(m)) {
       *method = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* SgdPolicyName(SgdPolicy policy) {
+  return policy == SgdPolicy::kStationary ? "stationary" : "time_indexed";
+}
+
+bool ParseSgdPolicy(const std::string& name, SgdPolicy* policy) {
+  for (const SgdPolicy p : {SgdPolicy::kTimeIndexed, SgdPolicy::kStationary}) {
+    if (name == SgdPolicyName(p)) {
+      *policy = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* SgdVisitationName(SgdVisitation visitation) {
+  return visitation == SgdVisitation::kRecursive ? "recursive" : "carried";
+}
+
+bool ParseSgdVisitation(const std::string& name, SgdVisitation* visitation) {
+  for (const SgdVisitation v : {SgdVisitation::kCarried, SgdVisitation::kRecursive}) {
+    if (name == SgdVisitationName(v)) {
+      *visitation = v;
       return true;
     }
   }
@@ -1070,6 +1103,8 @@ SolverAgreementOutcome RunSolverAgreementTrial(const SolverAgreementTrial& setup
     outcome.bernstein_seconds = clock.Seconds() / repeats;
   }
   if (status != Status::kOk) return fail(status);
+  outcome.exact_iterations = exact_summary.iterations;
+  outcome.bernstein_iterations = bernstein_summary.iterations;
   double difference = 0.0, exact_error = 0.0, bernstein_error = 0.0;
   for (std::size_t f = 0; f < truth.size(); ++f) {
     difference += std::fabs(p_exact[f] - p_bernstein[f]);

@@ -214,7 +214,18 @@ struct MStepTrial {
   int em_iterations = 30;          ///< at most (HiddenDataEmOptions' default)
   double weight_tolerance = 1e-4;  ///< 0: exactly em_iterations (the timing sweep R9)
   int sgd_iterations = 10000;      ///< per-step updates per M-step
+  /// SGD as the dissertation computes it, mu_t recomputed from mu_0 at every update (section
+  /// 7.2.3), with the library's time-indexed policy (StochasticMStepOptions explains both
+  /// choices; the dissertation's stationary policy is `--sgd-policy stationary`, which in R8 gave
+  /// SGD-Empirical the lowest error only at 0 to 2 occluded states).
+  SgdPolicy sgd_policy = SgdPolicy::kTimeIndexed;
+  SgdVisitation sgd_visitation = SgdVisitation::kRecursive;
 };
+
+[[nodiscard]] const char* SgdPolicyName(SgdPolicy policy);
+[[nodiscard]] bool ParseSgdPolicy(const std::string& name, SgdPolicy* policy);
+[[nodiscard]] const char* SgdVisitationName(SgdVisitation visitation);
+[[nodiscard]] bool ParseSgdVisitation(const std::string& name, SgdVisitation* visitation);
 
 struct MStepOutcome {
   Status status = Status::kOk;
@@ -225,6 +236,8 @@ struct MStepOutcome {
   /// inflate (both run on one thread).
   double cpu_seconds = 0.0;
   double m_step_cpu_seconds = 0.0;
+  /// The state-distribution push-forwards of that one more M-step (OptimizerSummary).
+  std::int64_t m_step_visitation_steps = 0;
   int em_iterations = 0;
   int total_steps = 0;
   int hidden_steps = 0;
@@ -334,6 +347,8 @@ struct SolverAgreementOutcome {
   double bernstein_seconds = 0.0;
   double exact_residual = 0.0;        ///< max constraint misfit
   double bernstein_residual = 0.0;
+  int exact_iterations = 0;           ///< BFGS iterations of one solve
+  int bernstein_iterations = 0;       ///< Newton iterations of one solve
 };
 
 [[nodiscard]] SolverAgreementOutcome RunSolverAgreementTrial(const SolverAgreementTrial& setup, std::uint64_t seed);

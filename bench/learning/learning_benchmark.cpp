@@ -4,7 +4,8 @@
 //  - integer-sampled Gibbs node draws on the 124-state patrol MDP (irl/domains/patrol.hpp; goal:
 //    20 million node samples per second), beside floating-point draws;
 //  - a full MaxEnt IRL solve on a 25 x 4 random MDP from 10 trajectories of length 10
-//    (goal: under 5 ms).
+//    (goal: under 5 ms);
+//  - the stochastic M-steps of section 6.3.2 by trajectory length (R9, Fig. 7.14).
 
 #include <benchmark/benchmark.h>
 
@@ -158,8 +159,10 @@ void BM_MaxEntSolveRandom25x4(benchmark::State& state) {
   if (stats.Create(b.arena, mdp.sizes, 10) != irl::Status::kOk || w.Create(b.arena, mdp.sizes, 10) != irl::Status::kOk) {
     state.SkipWithError("workspace");
   }
-  irl::MaxEntOptions maxent;  // defaults: 500 AEG iterations at most
+  irl::MaxEntOptions maxent;  // defaults: AEG, stopping when the dual stalls
+  if (state.range(0) == 1) maxent.method = irl::MaxEntOptimizer::kLbfgs;
   int iterations = 0;
+  int evaluations = 0;
   for (auto _ : state) {
     if (irl::ComputeDemonstrationStatistics(mdp, demos, irl::HiddenSteps::kRequireComplete, 1.0, stats) !=
         irl::Status::kOk) {
@@ -171,11 +174,82 @@ void BM_MaxEntSolveRandom25x4(benchmark::State& state) {
     const irl::Status s = irl::SolveMaxEnt(mdp, stats, maxent, w, theta, &summary);
     benchmark::DoNotOptimize(s);
     iterations = summary.iterations;
+    evaluations = summary.evaluations;
   }
-  state.counters["aeg_iterations"] = iterations;
+  state.counters["iterations"] = iterations;
+  state.counters["dual_evaluations"] = evaluations;
   state.counters["solves_per_second"] = benchmark::Counter(static_cast<double>(state.iterations()),
                                                            benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MaxEntSolveRandom25x4)->Unit(benchmark::kMillisecond);
+// Arg: the core optimiser (0 adaptive exponentiated gradient, 1 L-BFGS). Issue goal: under 5 ms.
+BENCHMARK(BM_MaxEntSolveRandom25x4)->ArgName("lbfgs")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// One stochastic M-step (2,000 updates, the dissertation's stationary soft-max policy) on a
+// 25 x 4 random MDP against the step marginals of 10 complete trajectories of `length` steps
+// (R9, Fig. 7.14). Args: variant (0 SGD with mu_t recomputed from mu_0 at every update, as the
+// dissertation computes it; 1 SGD carrying mu_{t-1} forward; 2 SGD-Approx; 3 SGD-Empirical) and
+// the length. Counters: push-forwards of the state distribution per M-step, and updates per
+// second.
+void BM_StochasticMStep(benchmark::State& state) {
+  const int length = static_cast<int>(state.range(1));
+  auto mdp_storage = std::make_unique<irl::FixedMdp<25, 4, 3, 4>>();
+  irl::RandomMdpOptions options;
+  options.states = 25;
+  std::vector<double> weights(4);
+  irl::Rng rng(11);
+  if (irl::GenerateRandomMdp(options, rng, *mdp_storage, weights) != irl::Status::kOk) state.SkipWithError("mdp");
+  const irl::MdpView mdp = mdp_storage->view();
+  std::vector<double> reward(mdp.sizes.rows());
+  if (irl::ComputeReward(mdp, weights, reward) != irl::Status::kOk) state.SkipWithError("reward");
+  auto demos = std::make_unique<irl::FixedTrajectories<10, 1500>>();
+  if (!SampleOptimal(mdp, reward, 10, length, 12, *demos)) state.SkipWithError("sampling");
+  Buffer b(irl::EStepWorkspace::Bytes(mdp.sizes, length) + irl::DemonstrationStatistics::Bytes(mdp.sizes, length) +
+           irl::MaxEntWorkspace::Bytes(mdp.sizes, length) + irl::StochasticMStepWorkspace::Bytes(mdp.sizes) + 4096);
+  irl::EStepWorkspace ew;
+  irl::DemonstrationStatistics stats;
+  irl::MaxEntWorkspace mw;
+  irl::StochasticMStepWorkspace sw;
+  if (ew.Create(b.arena, mdp.sizes, length) != irl::Status::kOk ||
+      stats.Create(b.arena, mdp.sizes, length) != irl::Status::kOk ||
+      mw.Create(b.arena, mdp.sizes, length) != irl::Status::kOk || sw.Create(b.arena, mdp.sizes) != irl::Status::kOk) {
+    state.SkipWithError("workspace");
+    return;
+  }
+  // Complete data: the E-step's marginals are the empirical step distribution.
+  std::vector<double> uniform(mdp.sizes.rows(), 0.25);
+  std::vector<double> marginals(mdp.sizes.rows() * static_cast<std::size_t>(length));
+  irl::EStepModel model;
+  model.policy = uniform;
+  irl::EStepOutput out;
+  out.stats = &stats;
+  out.step_marginals = marginals;
+  if (irl::ExpectationByForwardBackward(mdp, *demos, model, ew, out) != irl::Status::kOk) {
+    state.SkipWithError("E-step");
+    return;
+  }
+  irl::StochasticMStepOptions m;
+  m.iterations = 2000;
+  m.policy = irl::SgdPolicy::kStationary;
+  const std::int64_t variant = state.range(0);
+  m.variant = variant <= 1 ? irl::StochasticMStep::kSgd
+                           : (variant == 2 ? irl::StochasticMStep::kSgdApprox : irl::StochasticMStep::kSgdEmpirical);
+  m.visitation = variant == 0 ? irl::SgdVisitation::kRecursive : irl::SgdVisitation::kCarried;
+  irl::OptimizerSummary summary;
+  for (auto _ : state) {
+    std::vector<double> theta(4, 0.0);
+    if (irl::SolveStochasticMStep(mdp, marginals, length, m, mw, sw, theta, &summary) != irl::Status::kOk) {
+      state.SkipWithError("M-step");
+      break;
+    }
+    benchmark::DoNotOptimize(theta.data());
+  }
+  state.counters["push_forwards"] = static_cast<double>(summary.visitation_steps);
+  state.counters["updates_per_second"] =
+      benchmark::Counter(static_cast<double>(m.iterations), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_StochasticMStep)
+    ->ArgNames({"variant", "length"})
+    ->ArgsProduct({{0, 1, 2, 3}, {10, 50, 100, 150}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

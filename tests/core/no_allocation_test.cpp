@@ -275,6 +275,9 @@ void RunEveryAlgorithm() {
   maxent_options.optimizer.max_iterations = 20;
   double theta[16] = {};
   Check(SolveMaxEnt(mdp, stats, maxent_options, maxent, theta, nullptr) == Status::kOk, "SolveMaxEnt");
+  maxent_options.method = MaxEntOptimizer::kLbfgs;
+  maxent_options.lbfgs.max_iterations = 20;
+  Check(SolveMaxEnt(mdp, stats, maxent_options, maxent, theta, nullptr) == Status::kOk, "SolveMaxEnt (L-BFGS)");
   for (const EStepMethod method : {EStepMethod::kForwardBackward, EStepMethod::kGibbs, EStepMethod::kBlockedGibbs,
                                    EStepMethod::kMultiStepBlockedGibbs}) {
     HiddenDataEmOptions em_options;
@@ -288,13 +291,17 @@ void RunEveryAlgorithm() {
     Check(SolveHiddenDataEm(mdp, g_trajectories, em_options, em, theta, nullptr) == Status::kOk, "SolveHiddenDataEm");
   }
   for (const MStepMethod m_step : {MStepMethod::kSgd, MStepMethod::kSgdApprox, MStepMethod::kSgdEmpirical}) {
-    HiddenDataEmOptions em_options;
-    em_options.m_step_method = m_step;
-    em_options.max_iterations = 2;
-    em_options.stochastic.iterations = 50;
-    em_options.hidden_candidates = g_hidden;
-    Check(SolveHiddenDataEm(mdp, g_trajectories, em_options, em, theta, nullptr) == Status::kOk,
-          "SolveHiddenDataEm (stochastic M-step)");
+    for (const SgdPolicy policy : {SgdPolicy::kTimeIndexed, SgdPolicy::kStationary}) {
+      HiddenDataEmOptions em_options;
+      em_options.m_step_method = m_step;
+      em_options.max_iterations = 2;
+      em_options.stochastic.iterations = 50;
+      em_options.stochastic.policy = policy;
+      em_options.stochastic.visitation = SgdVisitation::kRecursive;
+      em_options.hidden_candidates = g_hidden;
+      Check(SolveHiddenDataEm(mdp, g_trajectories, em_options, em, theta, nullptr) == Status::kOk,
+            "SolveHiddenDataEm (stochastic M-step)");
+    }
   }
   IrlStarOptions star_options;
   star_options.optimizer.max_evaluations = 40;

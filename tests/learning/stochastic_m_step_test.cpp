@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "irl/learning/e_step.hpp"
@@ -14,7 +16,108 @@ using testing::ArenaBuffer;
 using testing::MakeRandomProblem;
 using testing::SampleExpert;
 
-class StochasticMSteps : public ::testing::TestWithParam<StochasticMStep> {};
+/// An M-step configuration: the variant, the policy, and kSgd's visitation.
+struct Config {
+  StochasticMStep variant;
+  SgdPolicy policy;
+  SgdVisitation visitation;
+};
+
+class StochasticMSteps : public ::testing::TestWithParam<Config> {};
+
+/// The E-step's step marginals of `count` expert trajectories of length 10 on the seed's
+/// problem, as an E-step over complete data gives them.
+struct CompleteData {
+  testing::RandomProblem problem;
+  std::vector<std::int32_t> expert;
+  std::vector<double> marginals;
+};
+CompleteData MakeCompleteData(std::uint64_t seed, int count) {
+  CompleteData d;
+  d.problem = MakeRandomProblem(seed);
+  const MdpView mdp = d.problem.mdp();
+  auto demos = SampleExpert(d.problem, count, 10, seed + 1000, &d.expert);
+  ArenaBuffer buffer(EStepWorkspace::Bytes(mdp.sizes, 10) + DemonstrationStatistics::Bytes(mdp.sizes, 10));
+  EStepWorkspace ew;
+  DemonstrationStatistics stats;
+  if (ew.Create(buffer.arena, mdp.sizes, 10) != Status::kOk || stats.Create(buffer.arena, mdp.sizes, 10) != Status::kOk) {
+    return d;
+  }
+  std::vector<double> uniform(mdp.sizes.rows(), 0.25);
+  d.marginals.assign(10 * mdp.sizes.rows(), 0.0);
+  EStepModel model;
+  model.policy = uniform;
+  EStepOutput out;
+  out.stats = &stats;
+  out.step_marginals = d.marginals;
+  if (ExpectationByForwardBackward(mdp, *demos, model, ew, out) != Status::kOk) d.marginals.clear();
+  return d;
+}
+
+/// Runs the M-step from zero weights on `data` and returns the weights.
+std::vector<double> RunMStep(const CompleteData& data, const StochasticMStepOptions& options, OptimizerSummary* summary) {
+  const MdpView mdp = data.problem.mdp();
+  ArenaBuffer buffer(MaxEntWorkspace::Bytes(mdp.sizes, 10) + StochasticMStepWorkspace::Bytes(mdp.sizes));
+  MaxEntWorkspace mw;
+  StochasticMStepWorkspace sw;
+  std::vector<double> theta(4, 0.0);
+  if (mw.Create(buffer.arena, mdp.sizes, 10) != Status::kOk || sw.Create(buffer.arena, mdp.sizes) != Status::kOk ||
+      SolveStochasticMStep(mdp, data.marginals, 10, options, mw, sw, theta, summary) != Status::kOk) {
+    return {};
+  }
+  return theta;
+}
+
+// With no policy refresh during the solve, carrying mu_{t-1} forward and recomputing mu_t from
+// mu_0 are the same computation up to rounding; so they are when the refreshes fall at t = 0
+// (a refresh interval that divides the horizon). Refreshes every 3 updates of a horizon of 10
+// change the policy in the middle of a pass, and the two differ.
+TEST(StochasticMStep, RecursiveAndCarriedVisitationAgreeUntilThePolicyChanges) {
+  const CompleteData data = MakeCompleteData(3, 50);
+  ASSERT_FALSE(data.marginals.empty());
+  StochasticMStepOptions options;
+  options.variant = StochasticMStep::kSgd;
+  options.iterations = 500;
+  options.policy_refresh = 1000;  // never within the 500 updates
+  options.visitation = SgdVisitation::kCarried;
+  const std::vector<double> carried = RunMStep(data, options, nullptr);
+  options.visitation = SgdVisitation::kRecursive;
+  const std::vector<double> recursive = RunMStep(data, options, nullptr);
+  ASSERT_EQ(carried.size(), 4u);
+  ASSERT_EQ(recursive.size(), 4u);
+  for (std::size_t f = 0; f < 4; ++f) EXPECT_NEAR(carried[f], recursive[f], 1e-9) << f;
+  options.policy_refresh = 10;
+  options.visitation = SgdVisitation::kCarried;
+  const std::vector<double> carried_at_zero = RunMStep(data, options, nullptr);
+  options.visitation = SgdVisitation::kRecursive;
+  const std::vector<double> recursive_at_zero = RunMStep(data, options, nullptr);
+  for (std::size_t f = 0; f < 4; ++f) EXPECT_NEAR(carried_at_zero[f], recursive_at_zero[f], 1e-9) << f;
+  options.policy_refresh = 3;
+  options.visitation = SgdVisitation::kCarried;
+  const std::vector<double> carried_refreshed = RunMStep(data, options, nullptr);
+  options.visitation = SgdVisitation::kRecursive;
+  const std::vector<double> recursive_refreshed = RunMStep(data, options, nullptr);
+  double largest = 0.0;
+  for (std::size_t f = 0; f < 4; ++f) largest = std::max(largest, std::abs(carried_refreshed[f] - recursive_refreshed[f]));
+  EXPECT_GT(largest, 1e-6);
+}
+
+TEST(StochasticMStep, StationaryPolicyNeedsADiscountBelowOne) {
+  CompleteData data = MakeCompleteData(4, 20);
+  ASSERT_FALSE(data.marginals.empty());
+  ASSERT_EQ(data.problem.storage->SetDiscount(1.0), Status::kOk);
+  StochasticMStepOptions options;
+  options.policy = SgdPolicy::kStationary;
+  options.iterations = 10;
+  const MdpView mdp = data.problem.mdp();
+  ArenaBuffer buffer(MaxEntWorkspace::Bytes(mdp.sizes, 10) + StochasticMStepWorkspace::Bytes(mdp.sizes));
+  MaxEntWorkspace mw;
+  StochasticMStepWorkspace sw;
+  ASSERT_EQ(mw.Create(buffer.arena, mdp.sizes, 10), Status::kOk);
+  ASSERT_EQ(sw.Create(buffer.arena, mdp.sizes), Status::kOk);
+  std::vector<double> theta(4, 0.0);
+  EXPECT_EQ(SolveStochasticMStep(mdp, data.marginals, 10, options, mw, sw, theta, nullptr), Status::kInvalidArgument);
+}
 
 TEST_P(StochasticMSteps, RecoverTheExpertsBehaviourFromCompleteData) {
   int good = 0;
@@ -44,7 +147,9 @@ TEST_P(StochasticMSteps, RecoverTheExpertsBehaviourFromCompleteData) {
     out.step_marginals = marginals;
     ASSERT_EQ(ExpectationByForwardBackward(mdp, *demos, model, ew, out), Status::kOk);
     StochasticMStepOptions options;
-    options.variant = GetParam();
+    options.variant = GetParam().variant;
+    options.policy = GetParam().policy;
+    options.visitation = GetParam().visitation;
     options.iterations = 3000;
     std::vector<double> theta(4, 0.0);
     OptimizerSummary summary;
@@ -65,9 +170,15 @@ TEST_P(StochasticMSteps, RecoverTheExpertsBehaviourFromCompleteData) {
   EXPECT_GE(good, 7);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllVariants, StochasticMSteps,
-                         ::testing::Values(StochasticMStep::kSgd, StochasticMStep::kSgdApprox,
-                                           StochasticMStep::kSgdEmpirical));
+INSTANTIATE_TEST_SUITE_P(
+    AllVariants, StochasticMSteps,
+    ::testing::Values(Config{StochasticMStep::kSgd, SgdPolicy::kTimeIndexed, SgdVisitation::kCarried},
+                      Config{StochasticMStep::kSgd, SgdPolicy::kTimeIndexed, SgdVisitation::kRecursive},
+                      Config{StochasticMStep::kSgd, SgdPolicy::kStationary, SgdVisitation::kRecursive},
+                      Config{StochasticMStep::kSgdApprox, SgdPolicy::kTimeIndexed, SgdVisitation::kCarried},
+                      Config{StochasticMStep::kSgdApprox, SgdPolicy::kStationary, SgdVisitation::kCarried},
+                      Config{StochasticMStep::kSgdEmpirical, SgdPolicy::kTimeIndexed, SgdVisitation::kCarried},
+                      Config{StochasticMStep::kSgdEmpirical, SgdPolicy::kStationary, SgdVisitation::kCarried}));
 
 }  // namespace
 }  // namespace irl

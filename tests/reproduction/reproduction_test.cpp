@@ -409,16 +409,22 @@ TEST(R8MStepError, SgdEmpiricalHasTheLowestErrorAndSgdAndSgdApproxAreClose) {
   // (11.5 against 5.6, 20.4 against 14.5). Those points are too costly to assert here.
 }
 
-TEST(R9MStepTime, TimeIsLinearInLengthAndSgdIsNotFarSlowerThanItsApproximations) {
-  // The sweep's setup (25 x 4 random MDPs, 10 trajectories, nothing occluded) with one EM
-  // iteration and M-steps of 2,000 updates instead of 10,000, to stay quick; the time measured
-  // is the thread CPU time of one more M-step on its own (wall-clock time moves with whatever
-  // else the machine runs), the fastest of three seeds (the work does not depend on the seed,
-  // only on the sizes).
-  constexpr int kTrials = 3;
+TEST(R9MStepTime, SgdRecomputesItsStateDistributionAndItsApproximationsDoNot) {
+  // The sweep's setup (25 x 4 random MDPs, 10 trajectories, nothing occluded; SGD's mu_t
+  // recomputed from mu_0 at every update, as the dissertation computes it) with one EM iteration and M-steps of 2,000 updates instead of 10,000. Time itself is the
+  // sweep's and the benchmark's to measure (BM_StochasticMStep in learning_benchmark); what is
+  // asserted here is the work that makes the difference, counted exactly: the push-forwards of
+  // the state distribution (O(S A K) each) in one M-step. Update k works on step t = k mod L;
+  // SGD pushes t times, SGD-Approx once (t > 0), SGD-Empirical never. Over 2,000 updates:
+  //   SGD        (2000 / L) * L (L - 1) / 2 = 1000 (L - 1): 24,000 at L = 25, 99,000 at L = 100;
+  //   SGD-Approx (2000 / L) * (L - 1):                       1,920 at L = 25,  1,980 at L = 100.
+  // So SGD's visitation cost per update grows linearly with the length and its approximations'
+  // stays flat: Fig. 7.14's "SGD-Approx and SGD-Empirical scale much better than SGD". (All
+  // three also recompute the time-indexed policy, O(L S A K) every 10 updates, which is why the
+  // time of all three is linear in the length.)
   constexpr int kShort = 25;
   constexpr int kLong = 100;
-  double fastest[3][2] = {};
+  const std::int64_t expected[3][2] = {{24000, 99000}, {1920, 1980}, {0, 0}};
   for (int m = 0; m < 3; ++m) {
     for (int l = 0; l < 2; ++l) {
       MStepTrial setup;
@@ -428,31 +434,17 @@ TEST(R9MStepTime, TimeIsLinearInLengthAndSgdIsNotFarSlowerThanItsApproximations)
       setup.em_iterations = 1;
       setup.weight_tolerance = 0.0;
       setup.sgd_iterations = 2000;
-      const MStepPoint p = MStepRuns(setup, kTrials);
-      double best = std::numeric_limits<double>::infinity();
-      for (const MStepOutcome& o : p.outcomes) best = std::min(best, o.m_step_cpu_seconds);
-      fastest[m][l] = best;
+      ASSERT_EQ(setup.sgd_policy, SgdPolicy::kTimeIndexed);
+      ASSERT_EQ(setup.sgd_visitation, SgdVisitation::kRecursive);
+      const MStepOutcome o = RunMStepTrial(setup, 1);
+      ASSERT_EQ(o.status, Status::kOk) << StatusMessage(o.status);
+      EXPECT_EQ(o.m_step_visitation_steps, expected[m][l]) << MStepMethodName(kStochasticMSteps[m]) << " at length "
+                                                           << setup.length;
+      std::printf("R9: %-13s length %3d: %6lld push-forwards in one M-step, %.3f s CPU (not asserted)\n",
+                  MStepMethodName(kStochasticMSteps[m]), setup.length,
+                  static_cast<long long>(o.m_step_visitation_steps), o.m_step_cpu_seconds);
     }
   }
-  for (int m = 0; m < 3; ++m) {
-    const double growth = fastest[m][1] / fastest[m][0];
-    std::printf("R9: %-13s one M-step %.2e s at length %d, %.2e s at %d (%.1fx for 4x the length)\n",
-                MStepMethodName(kStochasticMSteps[m]), fastest[m][0], kShort, fastest[m][1], kLong, growth);
-    // Linear with an intercept (the 2,000 gradient updates cost the same at every length; the
-    // 200 policy recomputations grow with it): between 1x and 4x, measured 2.5x to 3.5x in
-    // Release. A cost quadratic in the length would give about 16x.
-    EXPECT_GT(growth, 1.2);  // lower without optimisation, where the fixed gradient work weighs more
-    EXPECT_LT(growth, 8.0);
-  }
-  // DISCREPANCY: the dissertation's SGD is far slower than SGD-Approx and SGD-Empirical (Fig.
-  // 7.14), because it recomputed mu_t recursively from mu_0 for every update (t push-forwards
-  // for the update at step t, so about L / 2 per update: a line many times steeper). Our kSgd
-  // carries mu_t forward from the previous update, one push-forward per update exactly as
-  // SGD-Approx does, so the three take about the same time: SGD-Empirical, which skips the
-  // push-forward, is the fastest by a small margin. Measured at length 100 (Release): SGD 1.00x,
-  // SGD-Approx about 0.9x and SGD-Empirical about 0.85x of SGD's time.
-  EXPECT_LT(fastest[0][1], 2.0 * fastest[1][1]);
-  EXPECT_LT(fastest[0][1], 3.0 * fastest[2][1]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -559,14 +551,15 @@ TEST(R16DamagedWheel, TheDamagedLeftWheelIsIdentifiedAndSoundWheelsAgree) {
 // R18 (section 7.3.5, Fig. 7.19): exact against Bernstein at 4, 124 and 496 constraints
 // ---------------------------------------------------------------------------------------------
 
-TEST(R18SolverAgreement, ProbabilitiesAgreeAndExactTimeGrowsFaster) {
+TEST(R18SolverAgreement, ProbabilitiesAgreeAndBernsteinWorkDoesNotGrowWithTheConstraints) {
   constexpr int kTrials = 15;
   double exact_time[kPatrolFeaturePrograms] = {};
   double bernstein_time[kPatrolFeaturePrograms] = {};
+  double bernstein_iterations[kPatrolFeaturePrograms] = {};
   for (std::int32_t k = 0; k < kPatrolFeaturePrograms; ++k) {
     SolverAgreementTrial setup;
     setup.program = static_cast<PatrolFeatureProgram>(k);
-    std::vector<double> difference, exact, bernstein;
+    std::vector<double> difference, exact, bernstein, iterations;
     for (int t = 0; t < kTrials; ++t) {
       const SolverAgreementOutcome o = RunSolverAgreementTrial(setup, static_cast<std::uint64_t>(1 + t));
       ASSERT_EQ(o.status, Status::kOk) << StatusMessage(o.status);
@@ -574,25 +567,30 @@ TEST(R18SolverAgreement, ProbabilitiesAgreeAndExactTimeGrowsFaster) {
       difference.push_back(o.mean_abs_difference);
       exact.push_back(o.exact_seconds);
       bernstein.push_back(o.bernstein_seconds);
+      iterations.push_back(o.bernstein_iterations);
       EXPECT_LT(o.exact_truth_error, 0.1);
       EXPECT_LT(o.bernstein_truth_error, 0.1);
     }
     exact_time[k] = Median(exact);
     bernstein_time[k] = Median(bernstein);
-    std::printf("R18 %s constraints: median mean |exact - Bernstein| %.4f, max %.4f; time exact %.2g s, Bernstein %.2g s\n",
+    bernstein_iterations[k] = Median(iterations);
+    std::printf("R18 %s constraints: median mean |exact - Bernstein| %.4f, max %.4f; time exact %.2g s, Bernstein %.2g s "
+                "(not asserted); median Bernstein Newton iterations %.0f\n",
                 FeatureProgramName(setup.program).c_str(), Median(difference),
-                *std::max_element(difference.begin(), difference.end()), exact_time[k], bernstein_time[k]);
+                *std::max_element(difference.begin(), difference.end()), exact_time[k], bernstein_time[k],
+                bernstein_iterations[k]);
     // The dissertation: median 0.047, quartiles 0.026 and 0.075 (over all its trajectories).
     EXPECT_LT(Median(difference), 0.047);
     EXPECT_LT(*std::max_element(difference.begin(), difference.end()), 0.075);
   }
-  // DISCREPANCY: agreement is closer than in the dissertation (median 0 at 4 constraints, where
-  // both solvers meet the 4 constraints exactly, about 0.006 at 124 and 0.012 at 496), and the
-  // Bernstein time is not flat: it grows about 15-fold from 4 to 496 constraints (its Newton
-  // step assembles every constraint), against about 50-fold for the exact solver, so Bernstein
-  // is faster at 496 by about 4x rather than 200x. Only that ordering is asserted.
-  EXPECT_GT(exact_time[2], 5.0 * exact_time[0]);
-  EXPECT_GT(exact_time[2], 1.5 * bernstein_time[2]);
+  // Agreement is closer than in the dissertation (median 0 at 4 constraints, where both solvers
+  // meet the 4 constraints exactly, about 0.006 at 124 and 0.012 at 496). The times are printed
+  // and not asserted: the time claim (Bernstein flat in the number of constraints, the exact
+  // solver growing) is measured by BM_*FeatureProbabilities in bench/dynamics and by the r18
+  // sweep. After its fit, the Bernstein solver works in F dimensions only, whatever the number
+  // of constraints; what is asserted is that its Newton iterations do not grow with them.
+  EXPECT_LE(bernstein_iterations[2], bernstein_iterations[0] + 5);
+  EXPECT_LE(bernstein_iterations[1], bernstein_iterations[0] + 5);
 }
 
 }  // namespace

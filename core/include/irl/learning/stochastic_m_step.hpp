@@ -15,6 +15,16 @@
 /// - kSgdEmpirical: the E-step's own state distribution, mu_t(s) = sum_a Pr~(s, a; t), which
 ///   needs no visitation at all but cannot learn state-only features.
 /// The undiscounted program is used (the discount of MaxEntOptions is ignored here).
+///
+/// Two choices are left open by the text and are options here. The policy (`SgdPolicy`): by
+/// default pi_t is time-indexed, from finite-horizon soft value iteration over the horizon; the
+/// dissertation's Pr(a | s) carries no time index ("calculated using soft-max value iteration"),
+/// which `kStationary` follows with discounted soft value iteration (the MDP's discount, warm-
+/// started at every refresh). How kSgd computes mu_t (`SgdVisitation`): by default it carries the
+/// previous update's mu_{t-1} one step forward (O(S A K) per update, like SGD-Approx); the
+/// dissertation computes it recursively from mu_0 (section 7.2.3: "the need to recursively
+/// calculate the state distribution for t timesteps"), which `kRecursive` follows at O(t S A K)
+/// per update. The two give the same mu_t whenever the policy has not been refreshed in between.
 
 #include <cstddef>
 #include <cstdint>
@@ -34,16 +44,34 @@ namespace irl {
 
 enum class StochasticMStep : std::uint8_t { kSgd, kSgdApprox, kSgdEmpirical };
 
+/// The policy in the gradient of Eq. 6.15 (see the file comment).
+enum class SgdPolicy : std::uint8_t {
+  kTimeIndexed,  ///< pi_t from finite-horizon soft value iteration (undiscounted)
+  kStationary,   ///< one pi from discounted soft value iteration, the same at every t
+};
+
+/// How kSgd obtains the learner's state distribution mu_t (see the file comment).
+enum class SgdVisitation : std::uint8_t {
+  kCarried,    ///< the previous update's mu pushed one step forward
+  kRecursive,  ///< mu_0 pushed forward t steps at every update, as the dissertation computes it
+};
+
 struct StochasticMStepOptions {
   StochasticMStep variant = StochasticMStep::kSgdEmpirical;
   double learning_rate = 0.05;
   int iterations = 10000;       ///< per-step updates
   int policy_refresh = 10;      ///< updates between recomputations of pi
   double max_magnitude = 1e4;   ///< weights are clamped to [-max, max]
+  SgdPolicy policy = SgdPolicy::kTimeIndexed;
+  SgdVisitation visitation = SgdVisitation::kCarried;  ///< kSgd only
+  /// kStationary: soft value iteration's relative stopping tolerance at each refresh (warm-
+  /// started, so after the first refresh a few sweeps usually suffice).
+  double stationary_tolerance = 1e-8;
   Deadline deadline{};
 
   [[nodiscard]] Status Validate() const {
-    return (learning_rate > 0.0 && iterations >= 1 && policy_refresh >= 1 && max_magnitude > 0.0)
+    return (learning_rate > 0.0 && iterations >= 1 && policy_refresh >= 1 && max_magnitude > 0.0 &&
+            stationary_tolerance > 0.0)
                ? Status::kOk
                : Status::kInvalidOptions;
   }
@@ -72,6 +100,27 @@ inline Status RefreshPolicy(const MdpView& mdp, std::span<const double> weights,
   IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.reward));
   return SolveFiniteHorizonSoftValueIteration(mdp, w.reward, horizon, 1.0, w.soft, w.values,
                                               w.policy.first(mdp.sizes.rows() * static_cast<std::size_t>(horizon)));
+}
+
+/// The policy of the options' kind for `weights`. kStationary writes slice 0 of w.policy only
+/// (and warm-starts from w.values unless `first`); CopyStationaryPolicy fills the other slices.
+inline Status RefreshSgdPolicy(const MdpView& mdp, std::span<const double> weights, int horizon,
+                               const StochasticMStepOptions& options, bool first, MaxEntWorkspace& w) {
+  if (options.policy == SgdPolicy::kTimeIndexed) return RefreshPolicy(mdp, weights, horizon, w);
+  IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.reward));
+  SoftValueIterationOptions soft;
+  soft.tolerance = options.stationary_tolerance;
+  soft.warm_start = !first;
+  soft.deadline = options.deadline;
+  return SolveSoftValueIteration(mdp, w.reward, soft, w.soft, w.values, w.policy.first(mdp.sizes.rows()), nullptr);
+}
+
+/// Repeats slice 0 of the policy over the horizon, so that the workspace holds a time-indexed
+/// policy as the rest of the learners expect.
+inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace& w) {
+  for (std::size_t t = 1; t < static_cast<std::size_t>(horizon); ++t) {
+    for (std::size_t r = 0; r < rows; ++r) w.policy[t * rows + r] = w.policy[r];
+  }
 }
 
 }  // namespace detail
@@ -103,7 +152,13 @@ inline Status RefreshPolicy(const MdpView& mdp, std::span<const double> weights,
     for (std::size_t a = 0; a < actions; ++a) p += step_marginals[t * rows + s * actions + a];
     return p;
   };
-  IRL_RETURN_IF_ERROR(detail::RefreshPolicy(mdp, weights, horizon, maxent));
+  const bool stationary = options.policy == SgdPolicy::kStationary;
+  if (stationary && !(mdp.discount < 1.0)) return Status::kInvalidArgument;
+  // The slice of the policy in use at step t.
+  auto policy_at = [&](std::size_t t) {
+    return std::span<const double>(maxent.policy).subspan((stationary ? 0 : t) * rows, rows);
+  };
+  IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, options, true, maxent));
   for (int it = 0; it < options.iterations; ++it) {
     if (options.deadline.Expired()) {
       sum.termination = Termination::kDeadline;
@@ -111,21 +166,30 @@ inline Status RefreshPolicy(const MdpView& mdp, std::span<const double> weights,
     }
     const std::size_t t = static_cast<std::size_t>(it) % h;
     if (it > 0 && it % options.policy_refresh == 0) {
-      IRL_RETURN_IF_ERROR(detail::RefreshPolicy(mdp, weights, horizon, maxent));
+      IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, options, false, maxent));
     }
-    const std::span<const double> pi = std::span<const double>(maxent.policy).subspan(t * rows, rows);
+    const std::span<const double> pi = policy_at(t);
     // mu_t for this variant.
     if (options.variant == StochasticMStep::kSgdEmpirical || t == 0) {
       for (std::size_t s = 0; s < states; ++s) w.mu[s] = empirical_state(t, s);
     } else if (options.variant == StochasticMStep::kSgdApprox) {
       for (std::size_t s = 0; s < states; ++s) w.mu_next[s] = empirical_state(t - 1, s);
-      detail::PushForward(mdp, std::span<const double>(maxent.policy).subspan((t - 1) * rows, rows),
-                          w.mu_next.data(), w.mu.data());
+      detail::PushForward(mdp, policy_at(t - 1), w.mu_next.data(), w.mu.data());
+      ++sum.visitation_steps;
+    } else if (options.visitation == SgdVisitation::kRecursive) {
+      // kSgd as the dissertation computes it: mu_0 pushed forward t steps through the current
+      // policy, at every update.
+      for (std::size_t s = 0; s < states; ++s) w.mu[s] = empirical_state(0, s);
+      for (std::size_t k = 1; k <= t; ++k) {
+        detail::PushForward(mdp, policy_at(k - 1), w.mu.data(), w.mu_next.data());
+        for (std::size_t s = 0; s < states; ++s) w.mu[s] = w.mu_next[s];
+      }
+      sum.visitation_steps += static_cast<std::int64_t>(t);
     } else {
       // kSgd: carry the learner's own distribution forward from the previous update.
-      detail::PushForward(mdp, std::span<const double>(maxent.policy).subspan((t - 1) * rows, rows), w.mu.data(),
-                          w.mu_next.data());
+      detail::PushForward(mdp, policy_at(t - 1), w.mu.data(), w.mu_next.data());
       for (std::size_t s = 0; s < states; ++s) w.mu[s] = w.mu_next[s];
+      ++sum.visitation_steps;
     }
     // The model runs only as many trajectories at step t as the E-step has: scale mu_t to the
     // mass of Pr~(.; t) when the learner's own distribution is used.
@@ -159,6 +223,14 @@ inline Status RefreshPolicy(const MdpView& mdp, std::span<const double> weights,
     sum.iterations = it + 1;
   }
   sum.evaluations = sum.iterations;
+  if (stationary) {
+    // Without a deadline: the final policy must be complete, whatever time is left.
+    StochasticMStepOptions final_options = options;
+    final_options.deadline = Deadline{};
+    IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, final_options, false, maxent));
+    detail::CopyStationaryPolicy(rows, horizon, maxent);
+    return Status::kOk;
+  }
   return detail::RefreshPolicy(mdp, weights, horizon, maxent);
 }
 
