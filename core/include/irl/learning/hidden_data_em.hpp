@@ -139,8 +139,11 @@ struct HiddenDataEmSummary {
   Termination termination = Termination::kIterationLimit;
 };
 
-/// Runs Hidden Data EM and writes the kept weights to `weights` (F). Fails with
-/// kInvalidOptions, kInvalidArgument, kCapacityExceeded or an E- or M-step's status.
+/// Runs Hidden Data EM and writes the kept weights to `weights` (F). The deadline is also the E-
+/// and M-steps'; when it passes, the run returns kOk and Termination::kDeadline with the weights
+/// of the last complete EM iteration, or, if it passed inside an M-step, that M-step's best point
+/// so far. Fails with kInvalidOptions, kInvalidArgument, kCapacityExceeded or an E- or M-step's
+/// status.
 [[nodiscard]] inline Status SolveHiddenDataEm(const MdpView& mdp, const TrajectoryStorage& set,
                                               const HiddenDataEmOptions& options, HiddenDataEmWorkspace& w,
                                               std::span<double> weights, HiddenDataEmSummary* summary) {
@@ -159,6 +162,7 @@ struct HiddenDataEmSummary {
   sum = HiddenDataEmSummary{};
   MaxEntOptions m_step = options.m_step;
   m_step.optimizer.deadline = options.deadline;
+  m_step.lbfgs.deadline = options.deadline;
   const std::span<double> policy = w.maxent.policy.first(mdp.sizes.rows() * static_cast<std::size_t>(horizon));
   // Nothing hidden: the E-step returns the empirical counts whatever the weights, the program is
   // MaxEnt IRL's (convex, so restarts cannot find another solution), and with the built-in
@@ -207,6 +211,9 @@ struct HiddenDataEmSummary {
       const bool custom = options.m_step_hook.enabled();
       const bool stochastic = !custom && options.m_step_method != MStepMethod::kAdaptiveExponentiatedGradient;
       if (stochastic) out.step_marginals = w.step_marginals.first(mdp.sizes.rows() * static_cast<std::size_t>(horizon));
+      // A sampled E-step or an M-step that the deadline cuts short ends the run: the iteration
+      // is incomplete, and a cut M-step's small move must not read as convergence.
+      bool cut = false;
       switch (options.e_step) {
         case EStepMethod::kEnumeration:
           IRL_RETURN_IF_ERROR(ExpectationByEnumeration(mdp, set, model, options.max_completions, w.e_step, out));
@@ -223,15 +230,24 @@ struct HiddenDataEmSummary {
                                                                          : GibbsSampler::kMultiStepBlocked;
           gibbs.seed = options.gibbs.seed + static_cast<std::uint64_t>(sum.iterations);
           gibbs.deadline = options.deadline;
-          IRL_RETURN_IF_ERROR(ExpectationByGibbs(mdp, set, model, gibbs, w.gibbs, out, nullptr));
+          GibbsSummary gibbs_summary;
+          IRL_RETURN_IF_ERROR(ExpectationByGibbs(mdp, set, model, gibbs, w.gibbs, out, &gibbs_summary));
+          cut = gibbs_summary.termination == Termination::kDeadline;
           break;
         }
+      }
+      if (cut) {
+        // The chain's statistics are partial: keep the weights of the last complete iteration.
+        sum.termination = Termination::kDeadline;
+        stopped = true;
+        break;
       }
       log_likelihood = out.log_likelihood;
       for (std::size_t f = 0; f < features; ++f) w.previous[f] = w.current[f];
       if (custom) {
         IRL_RETURN_IF_ERROR(options.m_step_hook.solve(options.m_step_hook.context, mdp, w.stats, m_step, w.maxent,
                                                       w.current));
+        cut = options.deadline.Expired();
         // The next E-step reads the policy of the M-step's weights; the hook need not leave it.
         IRL_RETURN_IF_ERROR(ComputeReward(mdp, w.current, w.maxent.reward));
         IRL_RETURN_IF_ERROR(SolveFiniteHorizonSoftValueIteration(mdp, w.maxent.reward, horizon, m_step.discount,
@@ -242,13 +258,23 @@ struct HiddenDataEmSummary {
                       : options.m_step_method == MStepMethod::kSgdApprox ? StochasticMStep::kSgdApprox
                                                                          : StochasticMStep::kSgdEmpirical;
         sgd.deadline = options.deadline;
+        OptimizerSummary m_summary;
         IRL_RETURN_IF_ERROR(SolveStochasticMStep(mdp, out.step_marginals, horizon, sgd, w.maxent, w.stochastic,
-                                                 w.current, nullptr));
+                                                 w.current, &m_summary));
+        cut = m_summary.termination == Termination::kDeadline;
       } else {
-        IRL_RETURN_IF_ERROR(SolveMaxEnt(mdp, w.stats, m_step, w.maxent, w.current, nullptr));
+        OptimizerSummary m_summary;
+        IRL_RETURN_IF_ERROR(SolveMaxEnt(mdp, w.stats, m_step, w.maxent, w.current, &m_summary));
+        cut = m_summary.termination == Termination::kDeadline;
       }
       ran = true;
       ++sum.iterations;
+      if (cut) {
+        // The M-step's best point so far is kept; the run ends here.
+        sum.termination = Termination::kDeadline;
+        stopped = true;
+        break;
+      }
       double moved = 0.0;
       for (std::size_t f = 0; f < features; ++f) {
         const double d = Abs(w.current[f] - w.previous[f]);
