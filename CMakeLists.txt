@@ -13,6 +13,7 @@ set_property(CACHE IRL_TARGET PROPERTY STRINGS host linux-cross baremetal)
 option(IRL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(IRL_BUILD_BENCHMARKS "Build the Google Benchmark suites (host only)" ON)
 option(IRL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IRL_FUZZ "Build only the libFuzzer targets of the file readers, tests/fuzz (clang, host)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(IrlWarnings)
@@ -22,10 +23,24 @@ if(IRL_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# IRL_FUZZ: every library is compiled with libFuzzer's coverage instrumentation (fuzzer-no-link)
+# and the sanitizers, so that the fuzzer sees and checks the readers in irl::host; the binaries
+# in tests/fuzz add libFuzzer itself at link time. Nothing else is built.
+if(IRL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR NOT IRL_TARGET STREQUAL "host")
+    message(FATAL_ERROR "IRL_FUZZ needs clang and IRL_TARGET host (use the fuzz preset)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(platform)
 
-if(IRL_TARGET STREQUAL "baremetal")
+if(IRL_FUZZ)
+  add_subdirectory(tests/fuzz)
+elseif(IRL_TARGET STREQUAL "baremetal")
   add_subdirectory(firmware_demo)
   if(IRL_BUILD_TESTS)
     enable_testing()

@@ -5,6 +5,7 @@ set -euo pipefail
 
 IRL_PACKAGES=(
   cmake make g++ pkg-config
+  clang libclang-rt-14-dev
   googletest libgtest-dev libbenchmark-dev
   libeigen3-dev libceres-dev libbullet-dev nlohmann-json3-dev libcli11-dev
   g++-aarch64-linux-gnu qemu-user

@@ -70,6 +70,9 @@ bool IsBlank(std::string_view text);
 nlohmann::json ParseJsonText(std::string_view text, std::string_view name);
 /// A short rendering of a value for "found ..." in messages.
 std::string DescribeJson(const nlohmann::json& value);
+/// A key of the input for a location in messages: control characters escaped as \u00XX, at
+/// most 40 bytes of it (then "...").
+std::string JsonKeyText(std::string_view key);
 /// An integer (a JSON integer, or a number with an integral value).
 std::int64_t JsonInteger(const nlohmann::json& value, std::string_view name, const std::string& path,
                          std::string_view what);

@@ -39,12 +39,46 @@ std::string At(std::string_view path, std::size_t index) {
 /// "1 entry", "3 entries": `n` and the singular or plural noun.
 std::string Entries(std::size_t n) { return std::to_string(n) + (n == 1 ? " entry" : " entries"); }
 
+/// The first `limit` bytes of `text`, or fewer so as not to split a UTF-8 sequence.
+std::string_view Prefix(std::string_view text, std::size_t limit) {
+  if (text.size() <= limit) return text;
+  while (limit > 0 && (static_cast<unsigned char>(text[limit]) & 0xC0) == 0x80) --limit;
+  return text.substr(0, limit);
+}
+
+/// `text` with every ASCII control character (line breaks and escape sequences included)
+/// written as \u00XX, so that a message quoting the input cannot act on the terminal.
+std::string EscapeControls(std::string_view text) {
+  std::string escaped;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) {
+      constexpr char kHex[] = "0123456789abcdef";
+      escaped += "\\u00";
+      escaped += kHex[byte >> 4];
+      escaped += kHex[byte & 0xF];
+    } else {
+      escaped += c;
+    }
+  }
+  return escaped;
+}
+
+/// A key of the input as it appears in a location: control characters escaped, at most 40
+/// bytes of it.
+std::string KeyText(std::string_view key) {
+  constexpr std::size_t kShown = 40;
+  const std::string_view shown = Prefix(key, kShown);
+  return EscapeControls(shown) + (shown.size() < key.size() ? "..." : "");
+}
+
 /// A short rendering of a value for "found ..." in messages.
 std::string Describe(const Json& value) {
   switch (value.type()) {
     case Json::value_t::string: {
-      std::string text = value.dump(-1, ' ', false, Json::error_handler_t::replace);
-      if (text.size() > 40) text = text.substr(0, 36) + "...\"";
+      // nlohmann escapes the control characters below 0x20 but not DEL (0x7f).
+      std::string text = EscapeControls(value.dump(-1, ' ', false, Json::error_handler_t::replace));
+      if (text.size() > 40) text = std::string(Prefix(text, 36)) + "...\"";
       return text;
     }
     case Json::value_t::boolean: return value.get<bool>() ? "true" : "false";
@@ -165,7 +199,7 @@ class DuplicateKeyFinder {
       if (frame.array) {
         path += "[" + std::to_string(frame.index) + "]";
       } else {
-        path += (path.empty() ? "" : ".") + frame.key;
+        path += (path.empty() ? "" : ".") + KeyText(frame.key);
       }
     }
     return path;
@@ -324,7 +358,7 @@ std::unique_ptr<HostMdp> ParseMdpOrThrow(std::string_view text, std::string_view
   if (!root.is_object()) Fail(name, "", "an MDP file must hold a JSON object, found " + Describe(root));
   for (auto it = root.begin(); it != root.end(); ++it) {
     if (std::find(kMdpKeys.begin(), kMdpKeys.end(), it.key()) == kMdpKeys.end()) {
-      Fail(name, it.key(),
+      Fail(name, KeyText(it.key()),
            "unknown key (an irl-mdp/1 file has format, states, actions, discount, features, "
            "transitions, feature_map and initial)");
     }
@@ -808,6 +842,8 @@ namespace detail {
 Json ParseJsonText(std::string_view text, std::string_view name) { return ParseJson(text, name); }
 
 std::string DescribeJson(const Json& value) { return Describe(value); }
+
+std::string JsonKeyText(std::string_view key) { return KeyText(key); }
 
 std::int64_t JsonInteger(const Json& value, std::string_view name, const std::string& path,
                          std::string_view what) {

@@ -80,7 +80,7 @@ TransitionFeatureFile ParseOrThrow(std::string_view text, std::string_view name,
   }
   for (auto it = root.begin(); it != root.end(); ++it) {
     if (std::find(kKeys.begin(), kKeys.end(), it.key()) == kKeys.end()) {
-      Fail(name, it.key(),
+      Fail(name, detail::JsonKeyText(it.key()),
            "unknown key (an irl-transition-features/1 file has format, features, intended, uses, "
            "positions and nearby_radius)");
     }
