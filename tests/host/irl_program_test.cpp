@@ -152,7 +152,7 @@ TEST_F(IrlProgram, SampleFollowsTheOptimalPolicyAndHidesStates) {
   const Json solved = Json::parse(Ok(kSolve));
   const std::string csv = Ok(
       "sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 6 --length 8 --seed 3 "
-      "--hide-states 21,22");
+      "--hidden-states 21,22");
   EXPECT_EQ(Lines(csv), 1 + 6 * 8);
   const auto read = ParseDemonstrations(csv, "stdout");
   ASSERT_TRUE(read.ok()) << read.error().Message();
@@ -186,14 +186,156 @@ TEST_F(IrlProgram, SampleIsReproducibleFromItsSeed) {
   EXPECT_EQ(Slurp(dir_ / "demos.csv"), first);
 }
 
+constexpr const char* kSubcommands[] = {"solve", "sample", "evaluate", "learn", "learn-transitions", "example"};
+
+/// The command lines of a help text's footer: its lines that start with "  irl ", without "irl ".
+std::vector<std::string> FooterCommands(const std::string& help) {
+  std::vector<std::string> commands;
+  std::istringstream lines(help.substr(help.find("Example")));
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  irl ", 0) == 0) commands.push_back(line.substr(6));
+  }
+  return commands;
+}
+
+/// The lines of `text` that start with `prefix`.
+std::vector<std::string> LinesStartingWith(const std::string& text, const std::string& prefix) {
+  std::vector<std::string> found;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind(prefix, 0) == 0) found.push_back(line);
+  }
+  return found;
+}
+
 TEST_F(IrlProgram, EverySubcommandHasHelpWithAnExample) {
-  for (const std::string sub : {"solve", "sample", "evaluate", "example"}) {
+  for (const std::string sub : kSubcommands) {
     const Outcome outcome = Irl(dir_, sub + " --help");
     EXPECT_EQ(outcome.status, 0) << sub;
-    EXPECT_NE(outcome.out.find("\nExample:\n  irl example --out ex\n"), std::string::npos) << outcome.out;
+    EXPECT_EQ(outcome.err, "") << sub;
+    EXPECT_NE(outcome.out.find("Example"), std::string::npos) << outcome.out;
+    EXPECT_NE(outcome.out.find("\n  irl example --out ex\n"), std::string::npos) << outcome.out;
     EXPECT_NE(outcome.out.find("\n  irl " + sub + " --"), std::string::npos) << outcome.out;
+    EXPECT_NE(outcome.out.find("--quiet"), std::string::npos) << outcome.out;
   }
   EXPECT_NE(Ok("--help").find("Subcommands:"), std::string::npos);
+}
+
+TEST_F(IrlProgram, TheExampleOfEveryHelpRunsAsPrinted) {
+  for (const std::string sub : kSubcommands) {
+    SCOPED_TRACE(sub);
+    const fs::path dir = dir_ / ("help_" + sub);
+    fs::create_directories(dir);
+    const std::vector<std::string> commands = FooterCommands(Irl(dir, sub + " --help").out);
+    ASSERT_GE(commands.size(), 2u);
+    EXPECT_EQ(commands.front(), "example --out ex");
+    for (const std::string& command : commands) {
+      const Outcome outcome = Irl(dir, command);
+      EXPECT_EQ(outcome.status, 0) << command << "\n" << outcome.err;
+    }
+  }
+}
+
+TEST_F(IrlProgram, OlderSpellingsOfTwoFlagsStillWork) {
+  // --hide-states (now --hidden-states, as in learn) and --mstep (now --m-step), which scripts use.
+  const std::string sample = "sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 8 --length 10 --seed 2";
+  EXPECT_EQ(Ok(sample + " --hide-states 2,3"), Ok(sample + " --hidden-states 2,3"));
+  Ok(sample + " --hidden-states 2,3 --out occluded.csv");
+  const std::string learn = "learn --mdp ex/mdp.json --demos occluded.csv --algorithm hdem-exact --hidden-states 2,3";
+  const Json old_spelling = Json::parse(Ok(learn + " --mstep sgd"));
+  const Json new_spelling = Json::parse(Ok(learn + " --m-step sgd"));
+  EXPECT_EQ(old_spelling["weights"], new_spelling["weights"]);
+  // Neither is listed in --help.
+  EXPECT_EQ(Ok("sample --help").find("--hide-states"), std::string::npos);
+  EXPECT_EQ(Ok("learn --help").find("--mstep"), std::string::npos);
+}
+
+// ---- progress on standard error -------------------------------------------------------------------
+
+TEST_F(IrlProgram, LearnReportsEveryEmIterationOnStandardErrorAndJsonOnStandardOutput) {
+  Ok("sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 30 --length 12 --seed 4 "
+     "--hidden-states 2,3 --out occluded.csv");
+  for (const std::string m_step : {"aeg", "lbfgs"}) {
+    SCOPED_TRACE(m_step);
+    const std::string learn = "learn --mdp ex/mdp.json --demos occluded.csv --algorithm hdem-exact --hidden-states 2,3 "
+                              "--restarts 3 --m-step " + m_step;
+    const Outcome outcome = Irl(dir_, learn + " --progress-interval 0");
+    ASSERT_EQ(outcome.status, 0) << outcome.err;
+    const Json result = Json::parse(outcome.out);  // throws, failing the test, unless stdout is JSON only
+    const std::vector<std::string> lines = LinesStartingWith(outcome.err, "irl learn: restart ");
+    // One line per EM iteration: as many as the result counts over the three restarts.
+    EXPECT_EQ(static_cast<int>(lines.size()), result["iterations"].get<int>()) << outcome.err;
+    ASSERT_FALSE(lines.empty());
+    EXPECT_EQ(lines.front().rfind("irl learn: restart 1 of 3, EM iteration 1: largest weight change ", 0), 0u)
+        << lines.front();
+    EXPECT_NE(outcome.err.find("irl learn: restart 3 of 3, EM iteration 1: "), std::string::npos) << outcome.err;
+    EXPECT_EQ(outcome.out.find("irl learn"), std::string::npos);
+    // The progress lines leave the result alone, and --quiet leaves standard error empty.
+    const Outcome quiet = Irl(dir_, learn + " --quiet");
+    ASSERT_EQ(quiet.status, 0) << quiet.err;
+    EXPECT_EQ(quiet.err, "");
+    Json quiet_result = Json::parse(quiet.out);
+    Json loud_result = result;
+    quiet_result.erase("seconds");
+    loud_result.erase("seconds");
+    EXPECT_EQ(quiet_result, loud_result);
+  }
+}
+
+TEST_F(IrlProgram, ShortRunsPrintOnlyTheirSummaryLine) {
+  Ok("sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 30 --length 12 --seed 4 "
+     "--hidden-states 2,3 --out occluded.csv");
+  // The default interval is a second; this run takes a few milliseconds.
+  const Outcome outcome = Irl(dir_, "learn --mdp ex/mdp.json --demos occluded.csv --algorithm hdem-exact "
+                                    "--hidden-states 2,3");
+  ASSERT_EQ(outcome.status, 0) << outcome.err;
+  EXPECT_EQ(Lines(outcome.err), 1) << outcome.err;
+  EXPECT_EQ(outcome.err.rfind("irl learn: hdem-exact with M-step aeg on 30 trajectories: ", 0), 0u) << outcome.err;
+}
+
+TEST_F(IrlProgram, SampleReportsEachChunkOfTrajectories) {
+  // Chunks of 100,000 steps: 1000 trajectories of 100 steps each.
+  const Outcome outcome = Irl(dir_, "sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 2500 "
+                                    "--length 100 --seed 1 --progress-interval 0");
+  ASSERT_EQ(outcome.status, 0) << outcome.err;
+  EXPECT_EQ(LinesStartingWith(outcome.err, "irl sample: sampled ").size(), 3u) << outcome.err;
+  EXPECT_NE(outcome.err.find("irl sample: sampled 2500 of 2500 trajectories ("), std::string::npos) << outcome.err;
+  EXPECT_EQ(Lines(outcome.out), 1 + 2500 * 100);
+  EXPECT_EQ(outcome.out.find("irl sample"), std::string::npos);
+  const Outcome quiet = Irl(dir_, "sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 2500 "
+                                  "--length 100 --seed 1 --quiet");
+  EXPECT_EQ(quiet.err, "");
+  EXPECT_EQ(quiet.out, outcome.out);  // sampling in chunks draws the same trajectories
+}
+
+TEST_F(IrlProgram, QuietSilencesTheSummaryOfEverySubcommand) {
+  EXPECT_EQ(Irl(dir_, "example --out ex2 --quiet").err, "");
+  EXPECT_EQ(Irl(dir_, std::string(kSolve) + " --quiet").err, "");
+  EXPECT_EQ(Irl(dir_, std::string(kEvaluate) + " --learned-weights ex/weights.json --quiet").err, "");
+  const Outcome bad = Irl(dir_, "solve --mdp missing.json --weights ex/weights.json --quiet");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err, "irl: missing.json: cannot open: no such file\n");  // errors are still printed
+}
+
+TEST_F(IrlProgram, TheExampleTransitionFeaturesAreLearnedBack) {
+  // The gridworld's moves succeed with probability 0.8 and otherwise slip to a side cell, which
+  // Other Actions (the other moves' intended cells) explains and Stop cannot.
+  Ok("sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 200 --length 20 --seed 1 "
+     "--hidden-states 11,12,13 --out demos.csv");
+  const Outcome outcome = Irl(dir_, "learn-transitions --mdp ex/mdp.json --demos demos.csv --features ex/features.json "
+                                    "--progress-interval 0");
+  ASSERT_EQ(outcome.status, 0) << outcome.err;
+  const Json result = Json::parse(outcome.out);
+  ASSERT_EQ(result["probabilities"].size(), 2u);
+  EXPECT_NEAR(result["probabilities"][0].get<double>(), 0.8, 0.05);
+  EXPECT_NEAR(result["probabilities"][1].get<double>(), 0.8, 0.05);
+  EXPECT_EQ(result["error_model"].get<std::string>(), "other_actions");
+  EXPECT_TRUE(result["log_likelihoods"]["stop"].is_null());
+  for (const char* stage : {"irl learn-transitions: read demos.csv: 200 trajectories, 4000 steps (",
+                            "irl learn-transitions: counted ", "irl learn-transitions: solved the exact program",
+                            "irl learn-transitions: scored the error models on "}) {
+    EXPECT_NE(outcome.err.find(stage), std::string::npos) << stage << "\n" << outcome.err;
+  }
 }
 
 TEST_F(IrlProgram, MalformedMdpGivesStatusTwoAndOneLine) {
@@ -227,14 +369,14 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm magic",
        "irl: --algorithm: \"magic\" is not one of maxent, maxent-drop, irl-star, hdem-enumerate, hdem-exact, "
        "hdem-gibbs, hdem-blocked, hdem-blocked-3"},
-      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --mstep newton",
-       "irl: --mstep: \"newton\" is not one of aeg, lbfgs, sgd, sgd-approx, sgd-empirical"},
-      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --mstep sgd",
-       "irl: --mstep sgd: only maxent, maxent-drop and the hdem algorithms have a choice of M-step"},
-      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --mstep lbfgs",
-       "irl: --mstep lbfgs: only maxent, maxent-drop and the hdem algorithms have a choice of M-step"},
-      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --mstep sgd",
-       "irl: --mstep sgd: maxent minimises the MaxEnt dual with aeg or lbfgs; the sgd M-steps are for the hdem "
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --m-step newton",
+       "irl: --m-step: \"newton\" is not one of aeg, lbfgs, sgd, sgd-approx, sgd-empirical"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step sgd",
+       "irl: --m-step sgd: only maxent, maxent-drop and the hdem algorithms have a choice of M-step"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step lbfgs",
+       "irl: --m-step lbfgs: only maxent, maxent-drop and the hdem algorithms have a choice of M-step"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --m-step sgd",
+       "irl: --m-step sgd: maxent minimises the MaxEnt dual with aeg or lbfgs; the sgd M-steps are for the hdem "
        "algorithms"},
       {"learn --mdp ex/mdp.json --demos hidden.csv --algorithm maxent",
        "irl: hidden.csv: line 3: a hidden state or action; --algorithm maxent needs complete data (use "
@@ -267,8 +409,8 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
        "irl: --seed: \"-4\" is not an integer in [0, 18446744073709551615]"},
       {"sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 5000 --length 5000 --seed 1",
        "irl: --trajectories x --length: 25000000 steps exceed the limit of 10000000"},
-      {"sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 2 --length 5 --seed 1 --hide-states 3,25",
-       "irl: --hide-states: state 25 is out of range; ex/mdp.json has 25 states (0 to 24)"},
+      {"sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 2 --length 5 --seed 1 --hidden-states 3,25",
+       "irl: --hidden-states: state 25 is out of range; ex/mdp.json has 25 states (0 to 24)"},
       {"sample --mdp ex/mdp.json --weights ex/weights.json --trajectories two --length 5 --seed 1",
        "irl: Could not convert: --trajectories = two (see irl sample --help)"},
       {std::string(kEvaluate), "irl: evaluate: give exactly one of --learned-weights and --policy (see irl evaluate --help)"},
@@ -285,7 +427,7 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
 TEST_F(IrlProgram, LearnRecoversTheGridworldBehaviourWithEveryAlgorithm) {
   Ok("sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 30 --length 12 --seed 4 --out full.csv");
   Ok("sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 30 --length 12 --seed 4 "
-     "--hide-states 2,3 --out occluded.csv");
+     "--hidden-states 2,3 --out occluded.csv");
   const std::vector<std::pair<std::string, std::string>> runs = {
       {"maxent", "full.csv"},          {"maxent-drop", "occluded.csv"}, {"irl-star", "occluded.csv"},
       {"hdem-exact", "occluded.csv"},  {"hdem-gibbs", "occluded.csv"},  {"hdem-blocked", "occluded.csv"},
@@ -309,9 +451,9 @@ TEST_F(IrlProgram, LearnRecoversTheGridworldBehaviourWithEveryAlgorithm) {
 
 TEST_F(IrlProgram, LearnStopsAtItsDeadlineWithTheBestWeightsSoFar) {
   Ok("sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 30 --length 12 --seed 4 "
-     "--hide-states 2,3 --out occluded.csv");
+     "--hidden-states 2,3 --out occluded.csv");
   const Json result = Json::parse(Ok("learn --mdp ex/mdp.json --demos occluded.csv --algorithm hdem-exact "
-                                     "--mstep sgd --restarts 50 --max-seconds 0.05"));
+                                     "--m-step sgd --restarts 50 --max-seconds 0.05"));
   EXPECT_EQ(result["termination"].get<std::string>(), "deadline");
   EXPECT_LT(result["seconds"].get<double>(), 2.0);
   EXPECT_EQ(result["weights"].size(), 3u);

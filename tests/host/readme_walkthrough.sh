@@ -13,7 +13,7 @@ fail() { echo "walkthrough: $*" >&2; exit 1; }
 "$irl" example --out ex
 "$irl" solve --mdp ex/mdp.json --weights ex/weights.json --out ex/policy.json
 "$irl" sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 10 --length 20 --seed 1 \
-  --hide-states 11,12,13 --out ex/demos.csv
+  --hidden-states 11,12,13 --out ex/demos.csv
 [ "$(wc -l < ex/demos.csv)" -eq 201 ] || fail "expected 201 lines in demos.csv"
 [ "$(head -n 1 ex/demos.csv)" = "agent,traj,t,state,action" ] || fail "bad CSV header"
 if grep -Eq '^[0-9]+,[0-9]+,[0-9]+,1[123],' ex/demos.csv; then fail "a hidden state is visible"; fi

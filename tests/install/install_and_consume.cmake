@@ -21,3 +21,14 @@ run(${CMAKE_COMMAND} -S ${IRL_CONSUMER_SOURCE} -B ${IRL_SCRATCH}/build -G ${IRL_
     "-DCMAKE_CXX_FLAGS=${IRL_CONSUMER_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${IRL_CONSUMER_FLAGS}")
 run(${CMAKE_COMMAND} --build ${IRL_SCRATCH}/build)
 run(${IRL_SCRATCH}/build/consumer)
+
+# The pkg-config variant: the same main.cpp, compiled and linked with the flags of irl.pc.
+find_program(IRL_PKG_CONFIG pkg-config)
+if(IRL_PKG_CONFIG)
+  run(${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${prefix}/lib/pkgconfig IRL_PREFIX=${prefix}
+      "CXXFLAGS=${IRL_CONSUMER_FLAGS}" sh ${IRL_CONSUMER_SOURCE}/build_with_pkg_config.sh
+      ${IRL_SCRATCH}/consumer_pkg_config)
+  run(${IRL_SCRATCH}/consumer_pkg_config)
+else()
+  message(STATUS "pkg-config not found; the pkg-config variant is not built")
+endif()

@@ -24,6 +24,7 @@
 #include "irl/host/result.hpp"
 #include "irl/irl.hpp"
 #include "irl/platform/clock.hpp"
+#include "progress.hpp"
 
 namespace irl::tools {
 namespace {
@@ -140,14 +141,13 @@ HardSolution SolveHard(const MdpView& mdp, std::span<const double> reward, const
   return solution;
 }
 
-void ReportSweeps(const char* command, const char* solver, int iterations, Termination termination,
+void ReportSweeps(const Progress& progress, const char* solver, int iterations, Termination termination,
                   double final_change) {
-  std::cerr << "irl " << command << ": " << solver;
   if (termination == Termination::kConverged) {
-    std::cerr << " converged after " << iterations << " sweeps\n";
+    progress.Summary(std::string(solver) + " converged after " + std::to_string(iterations) + " sweeps");
   } else {
-    std::cerr << " stopped (" << TerminationName(termination) << ") after " << iterations
-              << " sweeps without converging; last change " << Number(final_change) << "\n";
+    progress.Summary(std::string(solver) + " stopped (" + TerminationName(termination) + ") after " +
+                     std::to_string(iterations) + " sweeps without converging; last change " + Number(final_change));
   }
 }
 
@@ -164,6 +164,7 @@ std::uint64_t ParseSeed(const std::string& text) {
 }
 
 void RunSolve(const SolveOptions& options) {
+  const Progress progress("solve", options.verbosity.quiet, options.verbosity.progress_interval);
   const std::unique_ptr<HostMdp> model = LoadMdp(options.mdp);
   const MdpView mdp = model->view();
   const std::vector<double> weights = LoadWeights(options.weights, mdp, options.mdp);
@@ -186,14 +187,14 @@ void RunSolve(const SolveOptions& options) {
     RequireFinite(values, "soft value iteration", options.weights);
     RequireFinite(policy.probabilities, "soft value iteration", options.weights);
     Emit(host::FormatPolicy(policy, values), options.out);
-    ReportSweeps("solve", "soft value iteration", summary.iterations, summary.termination,
+    ReportSweeps(progress, "soft value iteration", summary.iterations, summary.termination,
                  summary.final_change);
     return;
   }
   HardSolution solution = SolveHard(mdp, reward, options.weights);
   policy.actions = std::move(solution.policy);
   Emit(host::FormatPolicy(policy, solution.values), options.out);
-  ReportSweeps("solve", "value iteration", solution.summary.iterations, solution.summary.termination,
+  ReportSweeps(progress, "value iteration", solution.summary.iterations, solution.summary.termination,
                solution.summary.final_change);
 }
 
@@ -207,6 +208,7 @@ void RunSample(const SampleOptions& options) {
     throw BadInput("--trajectories x --length: " + std::to_string(steps) + " steps exceed the limit of " +
                    std::to_string(kMaxSampleSteps));
   }
+  Progress progress("sample", options.verbosity.quiet, options.verbosity.progress_interval);
   const std::unique_ptr<HostMdp> model = LoadMdp(options.mdp);
   const MdpView mdp = model->view();
   const std::vector<double> weights = LoadWeights(options.weights, mdp, options.mdp);
@@ -214,7 +216,7 @@ void RunSample(const SampleOptions& options) {
   std::vector<std::uint8_t> hidden(static_cast<std::size_t>(mdp.num_states()), 0);
   for (const int s : options.hide_states) {
     if (s < 0 || s >= mdp.num_states()) {
-      throw BadInput("--hide-states: state " + std::to_string(s) + " is out of range; " + options.mdp +
+      throw BadInput("--hidden-states: state " + std::to_string(s) + " is out of range; " + options.mdp +
                      " has " + std::to_string(mdp.num_states()) + " states (0 to " +
                      std::to_string(mdp.num_states() - 1) + ")");
     }
@@ -231,13 +233,23 @@ void RunSample(const SampleOptions& options) {
   host::HostTrajectories trajectories(static_cast<std::size_t>(options.trajectories),
                                       static_cast<std::size_t>(steps));
   Rng rng(options.seed);
-  Expect(SampleTrajectories(mdp, workspace, options.trajectories, options.length, rng, trajectories),
-         "sampling");
+  // In chunks of about 100,000 steps, so that a long run can report between them; the draws
+  // are the same as in one call, which samples the trajectories one after another from `rng`.
+  const int chunk = std::max(1, 100'000 / options.length);
+  for (int done = 0; done < options.trajectories;) {
+    const int count = std::min(chunk, options.trajectories - done);
+    Expect(SampleTrajectories(mdp, workspace, count, options.length, rng, trajectories), "sampling");
+    done += count;
+    progress.Report("sampled " + std::to_string(done) + " of " + std::to_string(options.trajectories) +
+                    " trajectories");
+  }
   Expect(OccludeStates(hidden, trajectories), "hiding states");
-  Emit(host::FormatDemonstrations(trajectories), options.out);
-  std::cerr << "irl sample: " << options.trajectories << (options.trajectories == 1 ? " trajectory" : " trajectories")
-            << " of " << options.length << " steps, seed " << options.seed << ", "
-            << options.hide_states.size() << " hidden states\n";
+  const std::string text = host::FormatDemonstrations(trajectories);
+  progress.Report("formatted " + std::to_string(steps) + " steps as CSV");
+  Emit(text, options.out);
+  progress.Summary(std::to_string(options.trajectories) + (options.trajectories == 1 ? " trajectory" : " trajectories") +
+                   " of " + std::to_string(options.length) + " steps, seed " + std::to_string(options.seed) + ", " +
+                   std::to_string(options.hide_states.size()) + " hidden states");
 }
 
 void RunEvaluate(const EvaluateOptions& options) {
@@ -284,6 +296,50 @@ void RunEvaluate(const EvaluateOptions& options) {
   Emit("{\"ile\": " + Number(metrics.ile) + ", \"lba\": " + Number(metrics.lba) + "}\n", options.out);
 }
 
+namespace {
+
+/// The transition features of the example gridworld (irl-transition-features/1): a move north
+/// or south relies on "north_south", one east or west on "east_west"; the intended outcome of a
+/// move is its most likely successor (0.8, or 0.9 in a corner where a side step also stays);
+/// the goal's self-loops always succeed. Positions put row 0 at the top, one metre apart.
+std::string ExampleTransitionFeatures(const MdpView& mdp) {
+  std::string intended;
+  std::string uses;
+  for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
+    for (std::int32_t a = 0; a < mdp.num_actions(); ++a) {
+      if (!mdp.IsApplicable(s, a)) continue;
+      std::int32_t best = mdp.Next(s, a, 0);
+      double most = -1.0;
+      for (std::int32_t k = 0; k < mdp.SuccessorCount(s, a); ++k) {
+        double p = 0.0;  // duplicate successors (both side steps off the grid) count together
+        for (std::int32_t j = 0; j < mdp.SuccessorCount(s, a); ++j) {
+          if (mdp.Next(s, a, j) == mdp.Next(s, a, k)) p += mdp.Probability(s, a, j);
+        }
+        if (p > most) {
+          most = p;
+          best = mdp.Next(s, a, k);
+        }
+      }
+      const std::string sa = std::to_string(s) + ", " + std::to_string(a);
+      const bool goal = s == host::kExampleGoal;
+      intended += std::string(intended.empty() ? "" : ",\n    ") + "[" + sa + ", " + std::to_string(best) + "]";
+      uses += std::string(uses.empty() ? "" : ",\n    ") + "[" + sa + ", [" + (goal ? "" : a % 2 == 0 ? "0" : "1") +
+              "]]";
+    }
+  }
+  std::string positions;
+  for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
+    const int side = host::kExampleGridSide;
+    positions += std::string(s ? ", " : "") + "[" + std::to_string(s % side) + ", " +
+                 std::to_string(side - 1 - s / side) + "]";
+  }
+  return "{\"format\": \"irl-transition-features/1\", \"features\": [\"north_south\", \"east_west\"],\n"
+         " \"intended\": [\n    " + intended + "],\n \"uses\": [\n    " + uses + "],\n \"positions\": [" + positions +
+         "],\n \"nearby_radius\": 1.0}\n";
+}
+
+}  // namespace
+
 void RunExample(const ExampleOptions& options) {
   namespace fs = std::filesystem;
   const fs::path dir(options.out);
@@ -298,13 +354,36 @@ void RunExample(const ExampleOptions& options) {
   if (!mdp) throw Failure("building the example gridworld failed");
   const std::string mdp_path = (dir / "mdp.json").string();
   const std::string weights_path = (dir / "weights.json").string();
+  const std::string features_path = (dir / "features.json").string();
   Check(host::WriteMdpFile(mdp_path, mdp->view()));
   Check(host::WriteWeightsFile(weights_path, weights));
-  std::cerr << "irl example: wrote " << mdp_path << " (5 x 5 gridworld, 25 states, 4 actions, 3 features) and "
-            << weights_path << "\n";
+  Check(host::WriteTextFile(features_path, ExampleTransitionFeatures(mdp->view())));
+  const Progress progress("example", options.verbosity.quiet, 0.0);
+  progress.Summary("wrote " + mdp_path + " (5 x 5 gridworld, 25 states, 4 actions, 3 features), " + weights_path +
+                   " and " + features_path);
 }
 
 namespace {
+
+/// A line before reading a demonstrations file of more than 64 MiB, which takes seconds (the
+/// reader is one call, with nothing to report until it returns).
+void AnnounceLargeFile(const Progress& progress, const std::string& path) {
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > (std::uintmax_t{64} << 20)) {
+    progress.Summary("reading " + path + " (" + std::to_string(bytes >> 20) + " MiB)");
+  }
+}
+
+/// Whether no step of the set has a hidden state or action.
+bool HasCompleteData(const TrajectoryStorage& set) {
+  for (std::int32_t i = 0; i < set.size(); ++i) {
+    for (const Step& x : set.Trajectory(i)) {
+      if (!x.state_observed() || !x.action_observed()) return false;
+    }
+  }
+  return true;
+}
 
 /// The longest trajectory of a set.
 int LongestTrajectory(const TrajectoryStorage& set) {
@@ -339,6 +418,62 @@ struct Learned {
   int iterations = 0;
 };
 
+/// Hidden Data EM's M-step wrapped to report each EM iteration: the restart (a new restart is
+/// an M-step that does not start from the previous M-step's answer, since within a restart EM
+/// warm-starts every M-step from the last one), the iteration in it and the largest weight
+/// change, which EM compares with its tolerance. The M-step itself is `inner` (the host's
+/// L-BFGS) or, when that is unset, the core's SolveMaxEnt, as EM's own default M-step.
+class EmReporter {
+ public:
+  EmReporter(Progress* progress, MStepHook inner, int restarts, std::size_t features)
+      : progress_(progress), inner_(inner), restarts_(restarts), start_(features), last_(features) {}
+
+  [[nodiscard]] MStepHook hook() const {
+    MStepHook hook;
+    hook.solve = &EmReporter::Solve;
+    hook.context = this;
+    return hook;
+  }
+
+ private:
+  static Status Solve(const void* context, const MdpView& mdp, const DemonstrationStatistics& stats,
+                      const MaxEntOptions& options, MaxEntWorkspace& workspace, std::span<double> weights) {
+    // The hook's context is const void*, passed through by the core; the reporter is not const.
+    auto* self = const_cast<EmReporter*>(static_cast<const EmReporter*>(context));
+    std::copy(weights.begin(), weights.end(), self->start_.begin());
+    if (!self->have_last_ || !std::equal(weights.begin(), weights.end(), self->last_.begin())) {
+      ++self->restart_;
+      self->iteration_ = 0;
+    }
+    const Status status = self->inner_.enabled()
+                              ? self->inner_.solve(self->inner_.context, mdp, stats, options, workspace, weights)
+                              : SolveMaxEnt(mdp, stats, options, workspace, weights, nullptr);
+    ++self->iteration_;
+    double moved = 0.0;
+    for (std::size_t f = 0; f < weights.size(); ++f) moved = std::max(moved, std::abs(weights[f] - self->start_[f]));
+    std::copy(weights.begin(), weights.end(), self->last_.begin());
+    self->have_last_ = true;
+    if (self->progress_->Due()) {
+      try {
+        self->progress_->Report("restart " + std::to_string(self->restart_) + " of " + std::to_string(self->restarts_) +
+                                ", EM iteration " + std::to_string(self->iteration_) + ": largest weight change " +
+                                Short(moved));
+      } catch (...) {  // a line that cannot be built is not worth stopping the solve for
+      }
+    }
+    return status;
+  }
+
+  Progress* progress_;
+  MStepHook inner_;
+  int restarts_;
+  int restart_ = 0;
+  int iteration_ = 0;
+  bool have_last_ = false;
+  std::vector<double> start_;
+  std::vector<double> last_;
+};
+
 }  // namespace
 
 void RunLearn(const LearnOptions& options) {
@@ -362,23 +497,25 @@ void RunLearn(const LearnOptions& options) {
   } else if (options.m_step == "sgd-empirical") {
     m_step = MStepMethod::kSgdEmpirical;
   } else if (options.m_step != "aeg" && !lbfgs) {
-    throw BadInput("--mstep: \"" + options.m_step.substr(0, 40) +
+    throw BadInput("--m-step: \"" + options.m_step.substr(0, 40) +
                    "\" is not one of aeg, lbfgs, sgd, sgd-approx, sgd-empirical");
   }
   if (!hdem && !maxent && options.m_step != "aeg") {
-    throw BadInput("--mstep " + options.m_step + ": only maxent, maxent-drop and the hdem algorithms have a choice of "
+    throw BadInput("--m-step " + options.m_step + ": only maxent, maxent-drop and the hdem algorithms have a choice of "
                    "M-step");
   }
   if (maxent && options.m_step != "aeg" && !lbfgs) {
-    throw BadInput("--mstep " + options.m_step + ": " + options.algorithm +
+    throw BadInput("--m-step " + options.m_step + ": " + options.algorithm +
                    " minimises the MaxEnt dual with aeg or lbfgs; the sgd M-steps are for the hdem algorithms");
   }
   if (!(options.max_seconds >= 0.0)) throw BadInput("--max-seconds: must be 0 (no limit) or positive");
   if (options.restarts < 1) throw BadInput("--restarts: " + std::to_string(options.restarts) + " must be at least 1");
 
+  Progress progress("learn", options.verbosity.quiet, options.verbosity.progress_interval);
   const std::unique_ptr<HostMdp> model = LoadMdp(options.mdp);
   const MdpView mdp = model->view();
   RequireDiscounted(mdp, options.mdp, "learn");
+  AnnounceLargeFile(progress, options.demos);
   host::Demonstrations demos = Take(host::ReadDemonstrationsFile(options.demos));
   Check(host::CheckDemonstrationsMatch(demos, options.demos, mdp, options.mdp));
   const TrajectoryStorage& set = *demos.trajectories;
@@ -415,12 +552,14 @@ void RunLearn(const LearnOptions& options) {
     }
     if (state_only > 0) {
       std::cerr << "irl learn: note: " << state_only << " of " << mdp.num_features()
-                << " features do not depend on the action; --mstep sgd-empirical leaves their weights unchanged\n";
+                << " features do not depend on the action; --m-step sgd-empirical leaves their weights unchanged\n";
     }
   }
   const int horizon = LongestTrajectory(set);
-  const Deadline deadline =
-      options.max_seconds > 0.0 ? platform::DeadlineAfterSeconds(options.max_seconds) : Deadline{};
+  const std::string activity = options.algorithm + (hdem || maxent ? " with M-step " + options.m_step : "") + " on " +
+                               std::to_string(set.size()) + " trajectories: still running";
+  progress.SetActivity(activity.c_str());
+  const Deadline deadline = progress.Watch(options.max_seconds);
   const std::uint64_t start = platform::NowNanoseconds();
   const auto features = static_cast<std::size_t>(mdp.num_features());
   Learned learned;
@@ -493,9 +632,20 @@ void RunLearn(const LearnOptions& options) {
     Expect(workspace.Create(memory.arena(), mdp.sizes, horizon, chain_steps, block), "allocating Hidden Data EM");
     HiddenDataEmSummary summary;
     const host::MaxEntLbfgsOptions m_step_lbfgs;
-    const Status status = lbfgs ? host::SolveHiddenDataEmLbfgs(mdp, set, em, m_step_lbfgs, workspace, learned.weights,
-                                                               &summary)
-                                : SolveHiddenDataEm(mdp, set, em, workspace, learned.weights, &summary);
+    // Report each EM iteration through the M-step hook where the M-step is one that a hook can
+    // run (the SGD M-steps read the E-step's per-step marginals, which a hook is not given).
+    // With complete data and aeg, EM solves MaxEnt once, which the hook would replace by full
+    // EM iterations: that case reports through the deadline's clock alone.
+    const bool hidden_data = !HasCompleteData(set);
+    const MStepHook inner = lbfgs ? host::LbfgsMStepHook(&m_step_lbfgs) : MStepHook{};
+    EmReporter reporter(&progress, inner, em.restarts, features);
+    if (!progress.quiet() && (lbfgs || (hidden_data && m_step == MStepMethod::kAdaptiveExponentiatedGradient))) {
+      em.m_step_hook = reporter.hook();
+      progress.SetHeartbeatFactor(3);
+    } else if (lbfgs) {
+      em.m_step_hook = inner;
+    }
+    const Status status = SolveHiddenDataEm(mdp, set, em, workspace, learned.weights, &summary);
     if (status == Status::kCapacityExceeded && em.e_step == EStepMethod::kEnumeration) {
       throw BadInput(options.demos + ": a trajectory has more than " + std::to_string(em.max_completions) +
                      " completions for hdem-enumerate; use hdem-exact");
@@ -521,9 +671,9 @@ void RunLearn(const LearnOptions& options) {
   const std::string method = hdem ? " with M-step " + options.m_step
                              : maxent ? " with optimizer " + options.m_step
                                       : std::string();
-  std::cerr << "irl learn: " << options.algorithm << method
-            << " on " << set.size() << " trajectories: " << TerminationName(learned.termination) << " after "
-            << learned.iterations << " iterations in " << Number(seconds) << " s\n";
+  progress.Summary(options.algorithm + method + " on " + std::to_string(set.size()) + " trajectories: " +
+                   TerminationName(learned.termination) + " after " + std::to_string(learned.iterations) +
+                   " iterations in " + Number(seconds) + " s");
 }
 
 namespace {
@@ -559,10 +709,14 @@ void RunLearnTransitions(const LearnTransitionsOptions& options) {
   ErrorModel forced = ErrorModel::kStop;
   const bool fixed_model = ParseErrorModel(options.error_model, &forced);
 
+  Progress progress("learn-transitions", options.verbosity.quiet, options.verbosity.progress_interval);
   const std::unique_ptr<HostMdp> base = LoadMdp(options.mdp);
   const MdpView mdp = base->view();
+  AnnounceLargeFile(progress, options.demos);
   host::Demonstrations demos = Take(host::ReadDemonstrationsFile(options.demos));
   Check(host::CheckDemonstrationsMatch(demos, options.demos, mdp, options.mdp));
+  progress.Report("read " + options.demos + ": " + std::to_string(demos.trajectories->size()) + " trajectories, " +
+                  std::to_string(demos.trajectories->total_steps()) + " steps");
   const host::TransitionFeatureFile file = Take(host::ReadTransitionFeaturesFile(options.features, mdp, options.mdp));
   const TransitionFeatureStorage& model = *file.model;
   const StatePositions positions = file.state_positions();
@@ -578,6 +732,11 @@ void RunLearnTransitions(const LearnTransitionsOptions& options) {
   ObservedTransitionCounts counts;
   Expect(CountFeatureConstraints(model, set, constraints, &counts), "counting the observed transitions");
   constraints.resize(static_cast<std::size_t>(counts.constraints));
+  progress.Report("counted " + std::to_string(counts.transitions) + " observed transitions in " +
+                  std::to_string(counts.constraints) + " constraints");
+  const std::string activity = "the " + options.method + " feature program over " +
+                               std::to_string(counts.constraints) + " constraints: still running";
+  progress.SetActivity(activity.c_str());
   const std::int32_t features = model.num_features();
   std::vector<double> probabilities(static_cast<std::size_t>(features), 1.0);
   FeatureProbabilitySummary summary;
@@ -586,19 +745,24 @@ void RunLearnTransitions(const LearnTransitionsOptions& options) {
     HostArena memory(ExactFeatureSolverWorkspace::Bytes(features, m));
     ExactFeatureSolverWorkspace workspace;
     Expect(workspace.Create(memory.arena(), features, m), "allocating the exact solver");
-    Expect(SolveFeatureProbabilitiesExact(constraints, features, ExactFeatureSolverOptions{}, workspace, probabilities,
-                                          &summary),
+    ExactFeatureSolverOptions solver;
+    solver.deadline = progress.Watch(0.0);
+    Expect(SolveFeatureProbabilitiesExact(constraints, features, solver, workspace, probabilities, &summary),
            "the exact feature program");
   } else {
     HostArena memory(BernsteinFeatureSolverWorkspace::Bytes(features, m));
     BernsteinFeatureSolverWorkspace workspace;
     Expect(workspace.Create(memory.arena(), features, m), "allocating the Bernstein solver");
-    Expect(SolveFeatureProbabilitiesBernstein(constraints, features, BernsteinFeatureSolverOptions{}, workspace,
-                                              probabilities, &summary),
+    BernsteinFeatureSolverOptions solver;
+    solver.deadline = progress.Watch(0.0);
+    Expect(SolveFeatureProbabilitiesBernstein(constraints, features, solver, workspace, probabilities, &summary),
            "the Bernstein feature program");
   }
+  progress.Report("solved the " + options.method + " program; residual " + Short(summary.constraint_residual));
   ErrorModelSelection selection;
   Expect(ChooseErrorModel(model, set, positions, &selection), "scoring the error models");
+  progress.Report("scored the error models on " + std::to_string(selection.unintended_transitions) +
+                  " unintended transitions");
   const ErrorModel chosen = fixed_model ? forced : selection.best;
   const double seconds = platform::SecondsSince(start);
 
@@ -632,10 +796,10 @@ void RunLearnTransitions(const LearnTransitionsOptions& options) {
   }
   text += "}, \"constraints\": " + std::to_string(counts.constraints) + ", \"seconds\": " + Number(seconds) + "}\n";
   Emit(text, options.out);
-  std::cerr << "irl learn-transitions: " << options.method << " on " << counts.transitions
-            << " observed transitions (" << counts.successes << " intended) in " << counts.constraints
-            << " constraints; residual " << Number(summary.constraint_residual) << "; error model "
-            << ErrorModelName(chosen) << " (" << selection.unintended_transitions << " unintended)\n";
+  progress.Summary(options.method + " on " + std::to_string(counts.transitions) + " observed transitions (" +
+                   std::to_string(counts.successes) + " intended) in " + std::to_string(counts.constraints) +
+                   " constraints; residual " + Number(summary.constraint_residual) + "; error model " +
+                   ErrorModelName(chosen) + " (" + std::to_string(selection.unintended_transitions) + " unintended)");
 }
 
 }  // namespace irl::tools

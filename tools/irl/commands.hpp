@@ -28,7 +28,14 @@ inline constexpr std::int64_t kMaxSampleSteps = 10'000'000;
 /// Largest state count `irl evaluate` accepts: it solves a dense S x S linear system.
 inline constexpr std::int32_t kMaxEvaluateStates = 10'000;
 
+/// What every subcommand prints on standard error besides errors.
+struct Verbosity {
+  bool quiet = false;              ///< --quiet: no progress and no summary line
+  double progress_interval = 1.0;  ///< --progress-interval: least seconds between progress lines
+};
+
 struct SolveOptions {
+  Verbosity verbosity;
   std::string mdp;
   std::string weights;
   std::string out;    ///< empty: standard output
@@ -36,6 +43,7 @@ struct SolveOptions {
 };
 
 struct SampleOptions {
+  Verbosity verbosity;
   std::string mdp;
   std::string weights;
   std::string out;
@@ -46,6 +54,7 @@ struct SampleOptions {
 };
 
 struct EvaluateOptions {
+  Verbosity verbosity;
   std::string mdp;
   std::string true_weights;
   std::string learned_weights;  ///< exactly one of learned_weights and policy is set
@@ -54,6 +63,7 @@ struct EvaluateOptions {
 };
 
 struct LearnOptions {
+  Verbosity verbosity;
   std::string mdp;
   std::string demos;
   std::string algorithm;          ///< maxent, maxent-drop, irl-star, hdem-enumerate, hdem-exact, ...
@@ -66,6 +76,7 @@ struct LearnOptions {
 };
 
 struct LearnTransitionsOptions {
+  Verbosity verbosity;
   std::string mdp;
   std::string demos;
   std::string features;             ///< transition-features JSON (irl-transition-features/1)
@@ -76,6 +87,7 @@ struct LearnTransitionsOptions {
 };
 
 struct ExampleOptions {
+  Verbosity verbosity;
   std::string out;  ///< a directory, created if missing
 };
 
@@ -95,7 +107,8 @@ void RunLearn(const LearnOptions& options);
 /// {...}, "constraints": n, "seconds": t} of the transition-feature probabilities learned from
 /// the observed steps (chapter 5), and optionally the MDP with the learned T (Eq. 5.6).
 void RunLearnTransitions(const LearnTransitionsOptions& options);
-/// `irl example`: writes DIR/mdp.json and DIR/weights.json of the built-in gridworld.
+/// `irl example`: writes DIR/mdp.json, DIR/weights.json and DIR/features.json (the transition
+/// features of the gridworld's moves, for learn-transitions) of the built-in gridworld.
 void RunExample(const ExampleOptions& options);
 
 }  // namespace irl::tools

@@ -1,11 +1,17 @@
-// The `irl` command-line program: solve, sample, evaluate and example on the file formats of
-// DESIGN.md. Results go to standard output (or --out), progress to standard error. Bad input of
-// any kind ends with status 2 and one line on standard error; nothing escapes main.
+// The `irl` command-line program: solve, sample, evaluate, learn, learn-transitions and example
+// on the file formats of docs/formats.md. Results go to standard output (or --out), progress and
+// a one-line summary to standard error (--quiet: errors only). Bad input of any kind ends with
+// status 2 and one line on standard error; nothing escapes main.
+//
+// Flags are spelled alike in every subcommand: --mdp, --demos, --weights, --out, --seed,
+// --hidden-states, --quiet, --progress-interval. Two earlier spellings still work and are left
+// out of --help: --hide-states (sample) and --mstep (learn).
 
 #include <exception>
 #include <iostream>
 #include <new>
 #include <string>
+#include <type_traits>
 
 #include <CLI/CLI.hpp>
 
@@ -24,6 +30,26 @@ std::string OneLine(std::string text) {
 
 constexpr const char* kExampleSetup = "  irl example --out ex\n";
 
+/// --quiet on every subcommand; --progress-interval on those that report progress.
+void AddVerbosity(CLI::App* command, irl::tools::Verbosity& verbosity, bool progress) {
+  command->add_flag("--quiet", verbosity.quiet,
+                    progress ? "print nothing on standard error but errors (no progress lines, no summary)"
+                             : "print nothing on standard error but errors (no summary line)");
+  if (progress) {
+    command->add_option("--progress-interval", verbosity.progress_interval,
+                        "least seconds between two progress lines on standard error (default 1; 0: a line at every "
+                        "EM iteration, chunk or stage, and a still-running line at most once a second)")
+        ->check(CLI::NonNegativeNumber);
+  }
+}
+
+/// An older spelling of an option, accepted but not listed in --help; it writes the same value.
+template <class T>
+void AddHiddenAlias(CLI::App* command, const std::string& name, T& target) {
+  CLI::Option* alias = command->add_option(name, target)->group("");
+  if constexpr (!std::is_same_v<T, std::string>) alias->delimiter(',');
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{"Onboard IRL: solve, sample and evaluate MDPs given as irl-mdp/1 JSON files.\n"
                "Results are written as JSON or CSV to standard output (or --out FILE); progress\n"
@@ -41,6 +67,7 @@ int Run(int argc, char** argv) {
                       "soft (maximum-entropy) value iteration: the policy is the states x actions matrix "
                       "of probabilities; without it, one optimal action per state");
   solve_cmd->add_option("--out", solve.out, "write {\"policy\": [...], \"values\": [...]} here, not to stdout");
+  AddVerbosity(solve_cmd, solve.verbosity, false);
   solve_cmd->footer(std::string("Example:\n") + kExampleSetup +
                     "  irl solve --mdp ex/mdp.json --weights ex/weights.json --out ex/policy.json\n"
                     "  irl solve --mdp ex/mdp.json --weights ex/weights.json --soft");
@@ -55,14 +82,16 @@ int Run(int argc, char** argv) {
   std::string seed;
   sample_cmd->add_option("--seed", seed, "seed of the generator, an integer in [0, 2^64); the same seed gives the same file")
       ->required();
-  sample_cmd->add_option("--hide-states", sample.hide_states,
-                         "comma-separated states in which the agent cannot be seen: state and action "
-                         "are left empty there")
+  sample_cmd
+      ->add_option("--hidden-states", sample.hide_states,
+                   "comma-separated states in which the agent cannot be seen: state and action are left empty there")
       ->delimiter(',');
+  AddHiddenAlias(sample_cmd, "--hide-states", sample.hide_states);
   sample_cmd->add_option("--out", sample.out, "write the CSV here, not to stdout");
+  AddVerbosity(sample_cmd, sample.verbosity, true);
   sample_cmd->footer(std::string("Example:\n") + kExampleSetup +
                      "  irl sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 10 "
-                     "--length 20 --seed 1 --hide-states 11,12,13 --out ex/demos.csv");
+                     "--length 20 --seed 1 --hidden-states 11,12,13 --out ex/demos.csv");
 
   irl::tools::EvaluateOptions evaluate;
   CLI::App* evaluate_cmd = app.add_subcommand(
@@ -79,6 +108,7 @@ int Run(int argc, char** argv) {
   learned->excludes(policy);
   policy->excludes(learned);
   evaluate_cmd->add_option("--out", evaluate.out, "write {\"ile\": x, \"lba\": y} here, not to stdout");
+  AddVerbosity(evaluate_cmd, evaluate.verbosity, false);
   evaluate_cmd->footer(std::string("Example:\n") + kExampleSetup +
                        "  irl evaluate --mdp ex/mdp.json --true-weights ex/weights.json "
                        "--learned-weights ex/weights.json\n"
@@ -96,10 +126,11 @@ int Run(int argc, char** argv) {
                         "maxent (complete data), maxent-drop (hidden steps removed), irl-star, hdem-enumerate, "
                         "hdem-exact (forward-backward), hdem-gibbs, hdem-blocked, hdem-blocked-3")
       ->required();
-  learn_cmd->add_option("--mstep", learn.m_step,
+  learn_cmd->add_option("--m-step", learn.m_step,
                         "how the MaxEnt dual is minimised (maxent, maxent-drop and the hdem M-step): aeg (adaptive "
                         "exponentiated gradient, default), lbfgs (L-BFGS on Ceres); hdem only: sgd, sgd-approx, "
                         "sgd-empirical");
+  AddHiddenAlias(learn_cmd, "--mstep", learn.m_step);
   std::string learn_seed = "1";
   learn_cmd->add_option("--seed", learn_seed, "seed of the random starting weights and of the Gibbs chains (default 1)");
   learn_cmd->add_option("--max-seconds", learn.max_seconds,
@@ -109,12 +140,14 @@ int Run(int argc, char** argv) {
                         "comma-separated states where a hidden agent can be (the occluded states); IRL* observes the rest")
       ->delimiter(',');
   learn_cmd->add_option("--out", learn.out, "write the JSON result here, not to stdout");
+  AddVerbosity(learn_cmd, learn.verbosity, true);
   learn_cmd->footer(std::string("Example:\n") + kExampleSetup +
                     "  irl sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 20 --length 15 "
-                    "--seed 1 --hide-states 11,12,13 --out ex/demos.csv\n"
+                    "--seed 1 --hidden-states 11,12,13 --out ex/demos.csv\n"
                     "  irl learn --mdp ex/mdp.json --demos ex/demos.csv --algorithm hdem-exact --hidden-states 11,12,13 "
-                    "--out ex/learned.json\n"
-                    "  irl evaluate --mdp ex/mdp.json --true-weights ex/weights.json --learned-weights ex/learned.json");
+                    "--restarts 5 --out ex/learned.json\n"
+                    "  irl evaluate --mdp ex/mdp.json --true-weights ex/weights.json --learned-weights ex/learned.json\n"
+                    "Progress (restart, EM iteration) goes to standard error about once a second; --quiet stops it.");
 
   irl::tools::LearnTransitionsOptions transitions;
   CLI::App* transitions_cmd = app.add_subcommand(
@@ -140,10 +173,15 @@ int Run(int argc, char** argv) {
   transitions_cmd->add_option("--out-mdp", transitions.out_mdp,
                               "write the MDP with the learned transition function here (Eq. 5.6), for irl learn");
   transitions_cmd->add_option("--out", transitions.out, "write the JSON result here, not to stdout");
+  AddVerbosity(transitions_cmd, transitions.verbosity, true);
   transitions_cmd->footer(
-      "Example (mdp.json with its transition features in features.json, demos.csv observed):\n"
-      "  irl learn-transitions --mdp mdp.json --demos demos.csv --features features.json --out-mdp learned.json\n"
-      "  irl learn --mdp learned.json --demos demos.csv --algorithm hdem-exact\n"
+      std::string("Example (irl example also writes ex/features.json, the gridworld's transition features):\n") +
+      kExampleSetup +
+      "  irl sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 200 --length 20 --seed 1 "
+      "--hidden-states 11,12,13 --out ex/demos.csv\n"
+      "  irl learn-transitions --mdp ex/mdp.json --demos ex/demos.csv --features ex/features.json "
+      "--out-mdp ex/learned_mdp.json\n"
+      "  irl learn --mdp ex/learned_mdp.json --demos ex/demos.csv --algorithm hdem-exact --hidden-states 11,12,13\n"
       "Prints {\"probabilities\": [...], \"error_model\": \"stop\", \"log_likelihoods\": {\"stop\": x, ...}, "
       "\"constraints\": n, \"seconds\": t}; a log-likelihood is null when the model cannot explain an observed "
       "move.");
@@ -151,8 +189,10 @@ int Run(int argc, char** argv) {
   irl::tools::ExampleOptions example;
   CLI::App* example_cmd = app.add_subcommand(
       "example", "Write the built-in example, a 5 x 5 gridworld with a goal and hazards, as "
-                 "DIR/mdp.json and DIR/weights.json.");
+                 "DIR/mdp.json, DIR/weights.json (the true reward) and DIR/features.json (its transition "
+                 "features, for learn-transitions).");
   example_cmd->add_option("--out", example.out, "directory to write to (created if missing)")->required();
+  AddVerbosity(example_cmd, example.verbosity, false);
   example_cmd->footer(std::string("Example:\n") + kExampleSetup +
                       "  irl solve --mdp ex/mdp.json --weights ex/weights.json");
 

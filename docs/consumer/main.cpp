@@ -1,4 +1,5 @@
-// Solves the two-state MDP of the core's tests through the installed headers: V = (9, 10).
+// Solves a two-state MDP through the installed headers and checks the answer, V = (9, 10):
+// state 1 pays 1 per step, action 1 moves between the states, action 0 stays; discount 0.9.
 #include <cstdio>
 
 #include "irl/irl.hpp"

@@ -1,0 +1,25 @@
+# The documentation's programs and commands, built and run so that the docs cannot drift from the
+# code: every docs/examples/*.cpp is built against the in-tree targets with the project's
+# warnings, and the tests run them (and the quick start's `$ irl ...` lines) on the files that
+# `irl example` writes.
+file(GLOB IRL_DOC_EXAMPLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/examples/*.cpp)
+foreach(source ${IRL_DOC_EXAMPLES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(docs_${name} ${source})
+  target_link_libraries(docs_${name} PRIVATE irl_host)
+  target_compile_options(docs_${name} PRIVATE ${IRL_WARNINGS} -Werror)
+  set_target_properties(docs_${name} PROPERTIES OUTPUT_NAME ${name})
+endforeach()
+
+# docs/api.md: learn_from_file prints the weights that `irl learn --algorithm hdem-exact
+# --restarts 5` learns from the same files.
+add_test(NAME docs_learn_from_file_matches_irl_learn
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/learn_from_file_test.sh $<TARGET_FILE:irl>
+          $<TARGET_FILE:docs_learn_from_file> ${CMAKE_CURRENT_BINARY_DIR}/learn_from_file_scratch)
+set_tests_properties(docs_learn_from_file_matches_irl_learn PROPERTIES LABELS docs)
+
+# docs/quickstart.md: every line that starts with "$ irl " runs, in order, and succeeds.
+add_test(NAME docs_quickstart_commands_run
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/quickstart_test.sh $<TARGET_FILE:irl>
+          ${PROJECT_SOURCE_DIR}/docs/quickstart.md ${CMAKE_CURRENT_BINARY_DIR}/quickstart_scratch)
+set_tests_properties(docs_quickstart_commands_run PROPERTIES LABELS docs)
