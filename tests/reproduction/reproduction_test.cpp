@@ -401,12 +401,11 @@ TEST(R8MStepError, SgdEmpiricalHasTheLowestErrorAndSgdAndSgdApproxAreClose) {
       EXPECT_NEAR(p[0].mean_ile(), p[1].mean_ile(), 0.25);
     }
   }
-  // DISCREPANCY: Fig. 7.13 has SGD-Empirical lowest at every occlusion level. In the sweep (30
-  // trials per point) it is lowest from 0 to 4 occluded states (by a factor of about 2 at 0 to
-  // 2), but at 5 and 6 the three M-steps are within one standard error of each other and
-  // SGD-Empirical is not the lowest (5: 27.8 against 27.0 and 25.8; 6: 36.5 against 35.5 and
-  // 39.5). SGD and SGD-Approx are close at 0, 1, 2, 5 and 6 occluded states but not at 3 and 4
-  // (11.5 against 5.6, 20.4 against 14.5). Those points are too costly to assert here.
+  // The sweep with 100 trials per point (irl_experiment r8 --trials 100): SGD-Empirical has the
+  // lowest mean ILE at every occlusion level, as in Fig. 7.13, by a factor of 2 to 4 at 0 to 2
+  // occluded states but within about one standard error at 4 to 6 (6: 36.9 against 38.8 and
+  // 37.1). DISCREPANCY: SGD and SGD-Approx are close at 0, 1, 2, 4, 5 and 6 occluded states but
+  // not at 3 (10.0 against 6.1). Those points are too costly to assert here.
 }
 
 TEST(R9MStepTime, SgdRecomputesItsStateDistributionAndItsApproximationsDoNot) {
