@@ -14,6 +14,18 @@ namespace irl::experiments {
 
 namespace {
 
+/// Sets *out to the value among `values` whose name_of() is `name`; false if none is.
+template <class E, std::size_t N, class NameOf>
+bool ParseByName(const std::string& name, const E (&values)[N], NameOf name_of, E* out) {
+  for (const E v : values) {
+    if (name == name_of(v)) {
+      *out = v;
+      return true;
+    }
+  }
+  return false;
+}
+
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 /// Heap memory for an Arena, allocated once per trial.
@@ -330,13 +342,8 @@ const char* LearnerName(Learner learner) {
 }
 
 bool ParseLearner(const std::string& name, Learner* learner) {
-  for (const Learner l : {Learner::kMaxEntDrop, Learner::kIrlStar, Learner::kHiddenDataEm, Learner::kMaxEntComplete}) {
-    if (name == LearnerName(l)) {
-      *learner = l;
-      return true;
-    }
-  }
-  return false;
+  constexpr Learner kValues[] = {Learner::kMaxEntDrop, Learner::kIrlStar, Learner::kHiddenDataEm, Learner::kMaxEntComplete};
+  return ParseByName(name, kValues, LearnerName, learner);
 }
 
 const char* IrlStarStartName(IrlStarStart start) { return start == IrlStarStart::kZero ? "zero" : "random"; }
@@ -368,14 +375,9 @@ const char* EStepMethodName(EStepMethod method) {
 }
 
 bool ParseEStepMethod(const std::string& name, EStepMethod* method) {
-  for (const EStepMethod m : {EStepMethod::kEnumeration, EStepMethod::kForwardBackward, EStepMethod::kGibbs,
-                              EStepMethod::kBlockedGibbs, EStepMethod::kMultiStepBlockedGibbs}) {
-    if (name == EStepMethodName(m)) {
-      *method = m;
-      return true;
-    }
-  }
-  return false;
+  constexpr EStepMethod kValues[] = {EStepMethod::kEnumeration, EStepMethod::kForwardBackward, EStepMethod::kGibbs,
+                                     EStepMethod::kBlockedGibbs, EStepMethod::kMultiStepBlockedGibbs};
+  return ParseByName(name, kValues, EStepMethodName, method);
 }
 
 const char* MStepMethodName(MStepMethod method) {
@@ -389,14 +391,9 @@ const char* MStepMethodName(MStepMethod method) {
 }
 
 bool ParseMStepMethod(const std::string& name, MStepMethod* method) {
-  for (const MStepMethod m : {MStepMethod::kAdaptiveExponentiatedGradient, MStepMethod::kSgd,
-                              MStepMethod::kSgdApprox, MStepMethod::kSgdEmpirical}) {
-    if (name == MStepMethodName(m)) {
-      *method = m;
-      return true;
-    }
-  }
-  return false;
+  constexpr MStepMethod kValues[] = {MStepMethod::kAdaptiveExponentiatedGradient, MStepMethod::kSgd,
+                                     MStepMethod::kSgdApprox, MStepMethod::kSgdEmpirical};
+  return ParseByName(name, kValues, MStepMethodName, method);
 }
 
 const char* SgdPolicyName(SgdPolicy policy) {
@@ -404,13 +401,8 @@ const char* SgdPolicyName(SgdPolicy policy) {
 }
 
 bool ParseSgdPolicy(const std::string& name, SgdPolicy* policy) {
-  for (const SgdPolicy p : {SgdPolicy::kTimeIndexed, SgdPolicy::kStationary}) {
-    if (name == SgdPolicyName(p)) {
-      *policy = p;
-      return true;
-    }
-  }
-  return false;
+  constexpr SgdPolicy kValues[] = {SgdPolicy::kTimeIndexed, SgdPolicy::kStationary};
+  return ParseByName(name, kValues, SgdPolicyName, policy);
 }
 
 const char* SgdVisitationName(SgdVisitation visitation) {
@@ -418,13 +410,8 @@ const char* SgdVisitationName(SgdVisitation visitation) {
 }
 
 bool ParseSgdVisitation(const std::string& name, SgdVisitation* visitation) {
-  for (const SgdVisitation v : {SgdVisitation::kCarried, SgdVisitation::kRecursive}) {
-    if (name == SgdVisitationName(v)) {
-      *visitation = v;
-      return true;
-    }
-  }
-  return false;
+  constexpr SgdVisitation kValues[] = {SgdVisitation::kCarried, SgdVisitation::kRecursive};
+  return ParseByName(name, kValues, SgdVisitationName, visitation);
 }
 
 const char* RobotActionName(std::int32_t action) {

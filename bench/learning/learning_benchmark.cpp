@@ -141,16 +141,28 @@ void BM_GibbsNodeDraws(benchmark::State& state) {
 // Args: arithmetic (0 integer, 1 float), sampler (0 Gibbs, 1 Blocked).
 BENCHMARK(BM_GibbsNodeDraws)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond);
 
+/// The 25 x 4 random MDP (seed 11) of the MaxEnt and stochastic M-step benchmarks and its
+/// true reward; marks the benchmark failed if it cannot be built.
+struct Random25x4 {
+  explicit Random25x4(benchmark::State& state) {
+    irl::RandomMdpOptions options;
+    options.states = 25;
+    std::vector<double> weights(4);
+    irl::Rng rng(11);
+    reward.resize(static_cast<std::size_t>(options.states) * 4);
+    if (irl::GenerateRandomMdp(options, rng, *storage, weights) != irl::Status::kOk ||
+        irl::ComputeReward(storage->view(), weights, reward) != irl::Status::kOk) {
+      state.SkipWithError("random MDP");
+    }
+  }
+  std::unique_ptr<irl::FixedMdp<25, 4, 3, 4>> storage = std::make_unique<irl::FixedMdp<25, 4, 3, 4>>();
+  std::vector<double> reward;
+};
+
 void BM_MaxEntSolveRandom25x4(benchmark::State& state) {
-  auto mdp_storage = std::make_unique<irl::FixedMdp<25, 4, 3, 4>>();
-  irl::RandomMdpOptions options;
-  options.states = 25;
-  std::vector<double> weights(4);
-  irl::Rng rng(11);
-  if (irl::GenerateRandomMdp(options, rng, *mdp_storage, weights) != irl::Status::kOk) state.SkipWithError("mdp");
-  const irl::MdpView mdp = mdp_storage->view();
-  std::vector<double> reward(mdp.sizes.rows());
-  if (irl::ComputeReward(mdp, weights, reward) != irl::Status::kOk) state.SkipWithError("reward");
+  const Random25x4 problem(state);
+  const irl::MdpView mdp = problem.storage->view();
+  const std::vector<double>& reward = problem.reward;
   irl::FixedTrajectories<10, 100> demos;
   if (!SampleOptimal(mdp, reward, 10, 10, 12, demos)) state.SkipWithError("sampling");
   Buffer b(1 << 20);
@@ -192,15 +204,9 @@ BENCHMARK(BM_MaxEntSolveRandom25x4)->ArgName("lbfgs")->Arg(0)->Arg(1)->Unit(benc
 // second.
 void BM_StochasticMStep(benchmark::State& state) {
   const int length = static_cast<int>(state.range(1));
-  auto mdp_storage = std::make_unique<irl::FixedMdp<25, 4, 3, 4>>();
-  irl::RandomMdpOptions options;
-  options.states = 25;
-  std::vector<double> weights(4);
-  irl::Rng rng(11);
-  if (irl::GenerateRandomMdp(options, rng, *mdp_storage, weights) != irl::Status::kOk) state.SkipWithError("mdp");
-  const irl::MdpView mdp = mdp_storage->view();
-  std::vector<double> reward(mdp.sizes.rows());
-  if (irl::ComputeReward(mdp, weights, reward) != irl::Status::kOk) state.SkipWithError("reward");
+  const Random25x4 problem(state);
+  const irl::MdpView mdp = problem.storage->view();
+  const std::vector<double>& reward = problem.reward;
   auto demos = std::make_unique<irl::FixedTrajectories<10, 1500>>();
   if (!SampleOptimal(mdp, reward, 10, length, 12, *demos)) state.SkipWithError("sampling");
   Buffer b(irl::EStepWorkspace::Bytes(mdp.sizes, length) + irl::DemonstrationStatistics::Bytes(mdp.sizes, length) +

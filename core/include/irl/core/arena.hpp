@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <new>
 #include <span>
 #include <type_traits>
@@ -36,6 +37,7 @@ class Arena {
   template <class T>
   [[nodiscard]] std::span<T> Allocate(std::size_t count) {
     static_assert(std::is_trivially_destructible_v<T>, "arena objects are never destroyed");
+    static_assert(std::is_trivially_copyable_v<T>, "arena objects are created by copying bytes");
     static_assert(alignof(T) <= alignof(std::max_align_t), "over-aligned types are not supported");
     const std::size_t bytes = ArenaBytes<T>(count);
     const std::uintptr_t base = reinterpret_cast<std::uintptr_t>(data_);
@@ -47,9 +49,13 @@ class Arena {
       failed_ = true;
       return {};
     }
-    T* first = reinterpret_cast<T*>(data_ + used_ + pad);
-    // Placement new: begins the objects' lifetimes in the caller's buffer; nothing is allocated.
-    for (std::size_t i = 0; i < count; ++i) ::new (static_cast<void*>(first + i)) T{};
+    std::byte* const storage = data_ + used_ + pad;
+    // Copying a value-initialised T into the buffer creates the object there: std::memcpy
+    // implicitly begins the lifetime of implicit-lifetime objects in its destination (C++20,
+    // [cstring.syn]), so no constructor call, allocation or placement form is involved.
+    const T initial{};
+    for (std::size_t i = 0; i < count; ++i) std::memcpy(storage + i * sizeof(T), &initial, sizeof(T));
+    T* const first = std::launder(reinterpret_cast<T*>(storage));
     used_ += pad + bytes;
     return {first, count};
   }

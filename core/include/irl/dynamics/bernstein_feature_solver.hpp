@@ -271,6 +271,22 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
   return moved > 1e-14;
 }
 
+/// Removes from `v` (n entries) its components along the `count` orthonormal vectors stored
+/// one after another in `basis`, twice (classical Gram-Schmidt with reorthogonalisation), and
+/// returns the norm of what is left.
+inline double Orthogonalise(double* v, const double* basis, std::size_t count, std::size_t n) {
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t b = 0; b < count; ++b) {
+      double dot = 0.0;
+      for (std::size_t i = 0; i < n; ++i) dot += v[i] * basis[b * n + i];
+      for (std::size_t i = 0; i < n; ++i) v[i] -= dot * basis[b * n + i];
+    }
+  }
+  double norm = 0.0;
+  for (std::size_t i = 0; i < n; ++i) norm += v[i] * v[i];
+  return Sqrt(norm);
+}
+
 }  // namespace detail
 
 /// Transition-feature probabilities by the Bernstein geometric program (Eq. 5.10), solved as
@@ -278,7 +294,8 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
 /// (features entries): 1 for features never exercised (section 5.4) or forced by q = 1, the
 /// approximate maximum-entropy answer in (0.5, 1) for the others. On a deadline, returns kOk with
 /// the last accepted iterate and Termination::kDeadline (after phase I's first round the
-/// iterate is always inside the bounds). O(iterations (m |xi|^2 + F^3)) time.
+/// iterate is always inside the bounds). O(m |xi|^2 + iterations F^3) time: the constraints are
+/// read once, to form the normal equations.
 /// Fails with kInvalidOptions, kInvalidArgument (sizes, constraints), kBadProbability,
 /// kCapacityExceeded (workspace), or kNumericalFailure.
 [[nodiscard]] inline Status SolveFeatureProbabilitiesBernstein(std::span<const FeatureConstraint> constraints,
@@ -464,16 +481,7 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
     if (rank != j) {
       for (std::size_t i = 0; i < n; ++i) r[i] = r_factor[j * n + i];
     }
-    for (int pass = 0; pass < 2; ++pass) {
-      for (std::size_t b = 0; b < rank; ++b) {
-        double dot = 0.0;
-        for (std::size_t i = 0; i < n; ++i) dot += r[i] * rows[b * n + i];
-        for (std::size_t i = 0; i < n; ++i) r[i] -= dot * rows[b * n + i];
-      }
-    }
-    double norm = 0.0;
-    for (std::size_t i = 0; i < n; ++i) norm += r[i] * r[i];
-    norm = Sqrt(norm);
+    const double norm = detail::Orthogonalise(r, rows.data(), rank, n);
     if (norm <= 1e-9 * original) continue;
     for (std::size_t i = 0; i < n; ++i) r[i] /= norm;
     ++rank;
@@ -482,21 +490,8 @@ inline bool TakeBarrierStep(Objective&& objective, double t, double phi, double 
   for (std::size_t e = 0; e < n && rank + nullity < n; ++e) {
     double* c = &z[nullity * n];
     for (std::size_t i = 0; i < n; ++i) c[i] = i == e ? 1.0 : 0.0;
-    for (int pass = 0; pass < 2; ++pass) {
-      for (std::size_t b = 0; b < rank; ++b) {
-        double dot = 0.0;
-        for (std::size_t i = 0; i < n; ++i) dot += c[i] * rows[b * n + i];
-        for (std::size_t i = 0; i < n; ++i) c[i] -= dot * rows[b * n + i];
-      }
-      for (std::size_t b = 0; b < nullity; ++b) {
-        double dot = 0.0;
-        for (std::size_t i = 0; i < n; ++i) dot += c[i] * z[b * n + i];
-        for (std::size_t i = 0; i < n; ++i) c[i] -= dot * z[b * n + i];
-      }
-    }
-    double norm = 0.0;
-    for (std::size_t i = 0; i < n; ++i) norm += c[i] * c[i];
-    norm = Sqrt(norm);
+    detail::Orthogonalise(c, rows.data(), rank, n);
+    const double norm = detail::Orthogonalise(c, z.data(), nullity, n);
     if (norm <= 1e-6) continue;
     for (std::size_t i = 0; i < n; ++i) c[i] /= norm;
     ++nullity;
