@@ -477,7 +477,8 @@ const std::vector<std::string>& ExtraValueFlags() {
                                                  "methods",       "hide-probability", "em-iterations",
                                                  "max-completions", "time-limit",    "pseudo-count",
                                                  "irl-star-evaluations", "irl-star-start",
-                                                 "sgd-iterations", "damaged-wheel", "first-visible-cell", "repeats"};
+                                                 "sgd-iterations", "sgd-policy",      "sgd-visitation",
+                                                 "damaged-wheel", "first-visible-cell", "repeats"};
   return flags;
 }
 

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -259,6 +260,45 @@ TEST(ExperimentProgram, ListsExactlyTheSweepsTestedHere) {
     if (words >> first && first.size() >= 2 && first[0] == 'r') listed.push_back(first);
   }
   EXPECT_EQ(listed, (std::vector<std::string>{"r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r16", "r18"}));
+}
+
+// Every flag that `--help` lists for a sweep is one the sweep accepts. Each is passed with the
+// value "1", which may be a bad value for it (then the program exits 2 with a message about the
+// value), but must never be reported as an unknown flag; --max-seconds 0 keeps a sweep whose
+// values are all good from starting a trial.
+TEST(ExperimentProgram, AcceptsEveryFlagItsHelpLists) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
+                                    ("irl_help_flags_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string log = (dir / "help.txt").string();
+  ASSERT_EQ(Wait(Start({"--help"}, log)), 0);
+  const std::string help = ReadFile(log);
+  const std::size_t begin = help.find("experiment flags:\n");
+  ASSERT_NE(begin, std::string::npos) << help;
+  std::istringstream lines(help.substr(begin));
+  int checked = 0;
+  for (std::string line; std::getline(lines, line);) {
+    // "  r8: --points K,K,... (occluded states), --methods ..."
+    const std::size_t colon = line.find(':');
+    if (line.rfind("  r", 0) != 0 || colon == std::string::npos) continue;
+    const std::string sweep = line.substr(2, colon - 2);
+    for (std::size_t at = line.find("--", colon); at != std::string::npos; at = line.find("--", at + 2)) {
+      std::size_t stop = at + 2;
+      while (stop < line.size() && (std::isalnum(static_cast<unsigned char>(line[stop])) || line[stop] == '-')) ++stop;
+      const std::string flag = line.substr(at, stop - at);
+      const std::string out = (dir / (sweep + ".csv")).string();
+      const std::string run_log = (dir / "run.txt").string();
+      std::filesystem::remove(run_log);
+      const int status = Wait(Start({sweep, flag, "1", "--max-seconds", "0", "--out", out}, run_log));
+      const std::string said = ReadFile(run_log);
+      EXPECT_EQ(said.find("unknown flag"), std::string::npos) << sweep << " " << flag << ": " << said;
+      EXPECT_TRUE(status == 0 || status == 2 || status == 3) << sweep << " " << flag << ": exit " << status;
+      ++checked;
+    }
+  }
+  std::filesystem::remove_all(dir);
+  // r1 3, r2 4, r3 3, r4 3, r5 2, r6 7, r7 3, r8 8, r9 7, r16 4, r18 3.
+  EXPECT_EQ(checked, 47);
 }
 
 class FlagChecks : public ::testing::Test {
