@@ -331,8 +331,14 @@ def plot_m_step_error(rows, out, source):
     axes[0].set_title("ILE, mean; bars one standard deviation (lower half cut where it reaches 0)", fontsize=8)
     extra = ["mean ILE 0, not drawn on the log axis: " + ", ".join(dropped)] if dropped else []
     fig.suptitle("R8 (Fig. 7.13): Hidden Data EM (Gibbs E-step) on random 6x4 MDPs by M-step, "
-                 "10 trajectories of length 10")
+                 "10 trajectories of length 10" + policy_note(rows))
     finish(fig, out, source, rows, ["method", "occluded_states"], extra=extra)
+
+
+def policy_note(rows):
+    """The SGD policy form of an R8 or R9 file, for its title (files from before it was recorded: none)."""
+    policy = config_value(rows, "sgd_policy")
+    return "\nSGD policy: " + policy.replace("_", "-") if policy else ""
 
 
 def linear_fit(points):
@@ -384,7 +390,7 @@ def plot_m_step_time(rows, out, source):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle("R9 (Fig. 7.14): Hidden Data EM (Gibbs E-step) on random 25x4 MDPs, time by M-step "
-                 "and trajectory length")
+                 "and trajectory length" + policy_note(rows))
     finish(fig, out, source, rows, ["method", "length"], extra=lines)
 
 

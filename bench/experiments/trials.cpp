@@ -311,6 +311,7 @@ MStepOutcome MStepTrialOn(const MStepTrial& setup, std::uint64_t seed) {
     outcome.m_step_seconds = m_clock.Seconds();
     outcome.m_step_cpu_seconds = m_cpu.Seconds();
     outcome.m_step_visitation_steps = m_summary.visitation_steps;
+    outcome.m_step_policy_sweeps = m_summary.policy_sweeps;
     if (status != Status::kOk) return fail(status);
   } else {
     outcome.m_step_seconds = kNan;

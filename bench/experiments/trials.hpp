@@ -238,6 +238,7 @@ struct MStepOutcome {
   double m_step_cpu_seconds = 0.0;
   /// The state-distribution push-forwards of that one more M-step (OptimizerSummary).
   std::int64_t m_step_visitation_steps = 0;
+  std::int64_t m_step_policy_sweeps = 0;  ///< OptimizerSummary::policy_sweeps of that M-step
   int em_iterations = 0;
   int total_steps = 0;
   int hidden_steps = 0;

@@ -196,12 +196,13 @@ void BM_MaxEntSolveRandom25x4(benchmark::State& state) {
 // Arg: the core optimiser (0 adaptive exponentiated gradient, 1 L-BFGS). Issue goal: under 5 ms.
 BENCHMARK(BM_MaxEntSolveRandom25x4)->ArgName("lbfgs")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-// One stochastic M-step (2,000 updates, the dissertation's stationary soft-max policy) on a
-// 25 x 4 random MDP against the step marginals of 10 complete trajectories of `length` steps
-// (R9, Fig. 7.14). Args: variant (0 SGD with mu_t recomputed from mu_0 at every update, as the
-// dissertation computes it; 1 SGD carrying mu_{t-1} forward; 2 SGD-Approx; 3 SGD-Empirical) and
-// the length. Counters: push-forwards of the state distribution per M-step, and updates per
-// second.
+// One stochastic M-step (2,000 updates) on a 25 x 4 random MDP against the step marginals of 10
+// complete trajectories of `length` steps (R9, Fig. 7.14). Args: variant (0 SGD with mu_t
+// recomputed from mu_0 at every update, as the dissertation computes it; 1 SGD carrying mu_{t-1}
+// forward; 2 SGD-Approx; 3 SGD-Empirical), the length, and the policy (0 time-indexed, the
+// library's default; 1 the dissertation's stationary soft-max policy). Counters per M-step:
+// push-forwards of the state distribution, soft Bellman sweeps to refresh the policy, and
+// updates per second.
 void BM_StochasticMStep(benchmark::State& state) {
   const int length = static_cast<int>(state.range(1));
   const Random25x4 problem(state);
@@ -235,7 +236,7 @@ void BM_StochasticMStep(benchmark::State& state) {
   }
   irl::StochasticMStepOptions m;
   m.iterations = 2000;
-  m.policy = irl::SgdPolicy::kStationary;
+  m.policy = state.range(2) == 1 ? irl::SgdPolicy::kStationary : irl::SgdPolicy::kTimeIndexed;
   const std::int64_t variant = state.range(0);
   m.variant = variant <= 1 ? irl::StochasticMStep::kSgd
                            : (variant == 2 ? irl::StochasticMStep::kSgdApprox : irl::StochasticMStep::kSgdEmpirical);
@@ -250,12 +251,13 @@ void BM_StochasticMStep(benchmark::State& state) {
     benchmark::DoNotOptimize(theta.data());
   }
   state.counters["push_forwards"] = static_cast<double>(summary.visitation_steps);
+  state.counters["policy_sweeps"] = static_cast<double>(summary.policy_sweeps);
   state.counters["updates_per_second"] =
       benchmark::Counter(static_cast<double>(m.iterations), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_StochasticMStep)
-    ->ArgNames({"variant", "length"})
-    ->ArgsProduct({{0, 1, 2, 3}, {10, 50, 100, 150}})
+    ->ArgNames({"variant", "length", "stationary"})
+    ->ArgsProduct({{0, 1, 2, 3}, {10, 50, 100, 150}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

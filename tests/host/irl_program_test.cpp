@@ -250,6 +250,29 @@ TEST_F(IrlProgram, OlderSpellingsOfTwoFlagsStillWork) {
   EXPECT_EQ(Ok("learn --help").find("--mstep"), std::string::npos);
 }
 
+TEST_F(IrlProgram, SgdPolicyChoosesTheStochasticMStepsPolicy) {
+  // The same data and seed with the two policy forms: both finish, learn different weights, and
+  // each is reproducible; time-indexed is the default. (SGD-Approx: the example's features are
+  // state-only, which SGD-Empirical cannot learn.)
+  Ok("sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 8 --length 10 --seed 2 "
+     "--hidden-states 2,3 --out occluded.csv");
+  const std::string learn = "learn --mdp ex/mdp.json --demos occluded.csv --algorithm hdem-exact --hidden-states 2,3 "
+                            "--m-step sgd-approx";
+  const Json plain = Json::parse(Ok(learn));
+  const Json indexed = Json::parse(Ok(learn + " --sgd-policy time-indexed"));
+  const Json stationary = Json::parse(Ok(learn + " --sgd-policy stationary"));
+  EXPECT_EQ(plain["weights"], indexed["weights"]);
+  EXPECT_EQ(Json::parse(Ok(learn + " --sgd-policy stationary"))["weights"], stationary["weights"]);
+  ASSERT_EQ(stationary["weights"].size(), indexed["weights"].size());
+  double largest_difference = 0.0;
+  for (std::size_t f = 0; f < indexed["weights"].size(); ++f) {
+    const double d = std::fabs(stationary["weights"][f].get<double>() - indexed["weights"][f].get<double>());
+    largest_difference = d > largest_difference ? d : largest_difference;
+  }
+  EXPECT_GT(largest_difference, 1e-3);
+  EXPECT_NE(Ok("learn --help").find("--sgd-policy"), std::string::npos);
+}
+
 // ---- progress on standard error -------------------------------------------------------------------
 
 TEST_F(IrlProgram, LearnReportsEveryEmIterationOnStandardErrorAndJsonOnStandardOutput) {
@@ -378,6 +401,10 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --m-step sgd",
        "irl: --m-step sgd: maxent minimises the MaxEnt dual with aeg or lbfgs; the sgd M-steps are for the hdem "
        "algorithms"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --m-step sgd --sgd-policy daily",
+       "irl: --sgd-policy: \"daily\" is not one of time-indexed, stationary"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --sgd-policy stationary",
+       "irl: --sgd-policy stationary: only the sgd, sgd-approx and sgd-empirical M-steps have a policy to choose"},
       {"learn --mdp ex/mdp.json --demos hidden.csv --algorithm maxent",
        "irl: hidden.csv: line 3: a hidden state or action; --algorithm maxent needs complete data (use "
        "maxent-drop, irl-star or an hdem algorithm)"},

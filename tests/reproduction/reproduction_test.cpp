@@ -410,38 +410,65 @@ TEST(R8MStepError, SgdEmpiricalHasTheLowestErrorAndSgdAndSgdApproxAreClose) {
 
 TEST(R9MStepTime, SgdRecomputesItsStateDistributionAndItsApproximationsDoNot) {
   // The sweep's setup (25 x 4 random MDPs, 10 trajectories, nothing occluded; SGD's mu_t
-  // recomputed from mu_0 at every update, as the dissertation computes it) with one EM iteration and M-steps of 2,000 updates instead of 10,000. Time itself is the
-  // sweep's and the benchmark's to measure (BM_StochasticMStep in learning_benchmark); what is
-  // asserted here is the work that makes the difference, counted exactly: the push-forwards of
-  // the state distribution (O(S A K) each) in one M-step. Update k works on step t = k mod L;
-  // SGD pushes t times, SGD-Approx once (t > 0), SGD-Empirical never. Over 2,000 updates:
+  // recomputed from mu_0 at every update, as the dissertation computes it) with one EM
+  // iteration and M-steps of 2,000 updates instead of 10,000. Time itself is the sweep's and the
+  // benchmark's to measure (BM_StochasticMStep in learning_benchmark); what is asserted here is
+  // the work that makes the difference, counted by the M-step itself.
+  //
+  // Push-forwards of the state distribution (O(S A K) each). Update k works on step
+  // t = k mod L; SGD pushes t times, SGD-Approx once (t > 0), SGD-Empirical never. Over 2,000
+  // updates, whatever the policy:
   //   SGD        (2000 / L) * L (L - 1) / 2 = 1000 (L - 1): 24,000 at L = 25, 99,000 at L = 100;
   //   SGD-Approx (2000 / L) * (L - 1):                       1,920 at L = 25,  1,980 at L = 100.
   // So SGD's visitation cost per update grows linearly with the length and its approximations'
-  // stays flat: Fig. 7.14's "SGD-Approx and SGD-Empirical scale much better than SGD". (All
-  // three also recompute the time-indexed policy, O(L S A K) every 10 updates, which is why the
-  // time of all three is linear in the length.)
+  // stays flat: Fig. 7.14's "SGD-Approx and SGD-Empirical take constant time regardless of the
+  // length".
+  //
+  // Policy sweeps (soft Bellman backups over all states, O(S A K) and S A exponentials each),
+  // which all three methods make alike. The policy is recomputed before update 0, after every
+  // 10 updates and once at the end: 201 times. A time-indexed policy costs L sweeps each time,
+  // 201 L: 5,025 at L = 25 and 20,100 at L = 100, so with it no method is constant in the
+  // length, and SGD's lead in cost over its approximations is a constant factor (the sweep:
+  // 1.8x at L = 150). The dissertation's stationary Pr(a | s) costs soft value iteration's
+  // sweeps to its tolerance from a warm start, which does not depend on L: the approximations'
+  // whole M-step is then constant in the length, as Fig. 7.14 says.
   constexpr int kShort = 25;
   constexpr int kLong = 100;
   const std::int64_t expected[3][2] = {{24000, 99000}, {1920, 1980}, {0, 0}};
-  for (int m = 0; m < 3; ++m) {
-    for (int l = 0; l < 2; ++l) {
-      MStepTrial setup;
-      setup.method = kStochasticMSteps[m];
-      setup.states = 25;
-      setup.length = l == 0 ? kShort : kLong;
-      setup.em_iterations = 1;
-      setup.weight_tolerance = 0.0;
-      setup.sgd_iterations = 2000;
-      ASSERT_EQ(setup.sgd_policy, SgdPolicy::kTimeIndexed);
-      ASSERT_EQ(setup.sgd_visitation, SgdVisitation::kRecursive);
-      const MStepOutcome o = RunMStepTrial(setup, 1);
-      ASSERT_EQ(o.status, Status::kOk) << StatusMessage(o.status);
-      EXPECT_EQ(o.m_step_visitation_steps, expected[m][l]) << MStepMethodName(kStochasticMSteps[m]) << " at length "
-                                                           << setup.length;
-      std::printf("R9: %-13s length %3d: %6lld push-forwards in one M-step, %.3f s CPU (not asserted)\n",
-                  MStepMethodName(kStochasticMSteps[m]), setup.length,
-                  static_cast<long long>(o.m_step_visitation_steps), o.m_step_cpu_seconds);
+  for (const SgdPolicy policy : {SgdPolicy::kTimeIndexed, SgdPolicy::kStationary}) {
+    for (int m = 0; m < 3; ++m) {
+      std::int64_t sweeps[2] = {0, 0};
+      for (int l = 0; l < 2; ++l) {
+        MStepTrial setup;
+        setup.method = kStochasticMSteps[m];
+        setup.states = 25;
+        setup.length = l == 0 ? kShort : kLong;
+        setup.em_iterations = 1;
+        setup.weight_tolerance = 0.0;
+        setup.sgd_iterations = 2000;
+        setup.sgd_policy = policy;
+        ASSERT_EQ(setup.sgd_visitation, SgdVisitation::kRecursive);
+        const MStepOutcome o = RunMStepTrial(setup, 1);
+        ASSERT_EQ(o.status, Status::kOk) << StatusMessage(o.status);
+        EXPECT_EQ(o.m_step_visitation_steps, expected[m][l])
+            << MStepMethodName(kStochasticMSteps[m]) << " at length " << setup.length;
+        sweeps[l] = o.m_step_policy_sweeps;
+        std::printf("R9: %-12s %-13s length %3d: %6lld push-forwards, %6lld policy sweeps, %.3f s CPU (not "
+                    "asserted)\n",
+                    SgdPolicyName(policy), MStepMethodName(kStochasticMSteps[m]), setup.length,
+                    static_cast<long long>(o.m_step_visitation_steps), static_cast<long long>(o.m_step_policy_sweeps),
+                    o.m_step_cpu_seconds);
+      }
+      if (policy == SgdPolicy::kTimeIndexed) {
+        EXPECT_EQ(sweeps[0], 201 * kShort);
+        EXPECT_EQ(sweeps[1], 201 * kLong);
+      } else {
+        // Measured at L = 25 / 100: SGD 19,992 / 21,228, SGD-Approx 18,266 / 17,696,
+        // SGD-Empirical 16,916 / 15,561 (about 90 sweeps per refresh at discount 0.9).
+        EXPECT_GE(sweeps[0], 201);
+        EXPECT_LT(static_cast<double>(sweeps[1]), 1.5 * static_cast<double>(sweeps[0]));
+        EXPECT_GT(static_cast<double>(sweeps[1]), static_cast<double>(sweeps[0]) / 1.5);
+      }
     }
   }
 }

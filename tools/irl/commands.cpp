@@ -508,6 +508,18 @@ void RunLearn(const LearnOptions& options) {
     throw BadInput("--m-step " + options.m_step + ": " + options.algorithm +
                    " minimises the MaxEnt dual with aeg or lbfgs; the sgd M-steps are for the hdem algorithms");
   }
+  SgdPolicy sgd_policy = SgdPolicy::kTimeIndexed;
+  if (options.sgd_policy == "stationary") {
+    sgd_policy = SgdPolicy::kStationary;
+  } else if (options.sgd_policy != "time-indexed") {
+    throw BadInput("--sgd-policy: \"" + options.sgd_policy.substr(0, 40) + "\" is not one of time-indexed, stationary");
+  }
+  const bool stochastic =
+      m_step == MStepMethod::kSgd || m_step == MStepMethod::kSgdApprox || m_step == MStepMethod::kSgdEmpirical;
+  if (sgd_policy != SgdPolicy::kTimeIndexed && !stochastic) {
+    throw BadInput("--sgd-policy " + options.sgd_policy + ": only the sgd, sgd-approx and sgd-empirical M-steps have a "
+                   "policy to choose");
+  }
   if (!(options.max_seconds >= 0.0)) throw BadInput("--max-seconds: must be 0 (no limit) or positive");
   if (options.restarts < 1) throw BadInput("--restarts: " + std::to_string(options.restarts) + " must be at least 1");
 
@@ -615,6 +627,7 @@ void RunLearn(const LearnOptions& options) {
     em.deadline = deadline;
     em.hidden_candidates = candidates;
     em.m_step_method = m_step;
+    em.stochastic.policy = sgd_policy;
     if (options.algorithm == "hdem-enumerate") em.e_step = EStepMethod::kEnumeration;
     if (options.algorithm == "hdem-exact") em.e_step = EStepMethod::kForwardBackward;
     if (options.algorithm == "hdem-gibbs") em.e_step = EStepMethod::kGibbs;

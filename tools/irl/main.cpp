@@ -131,6 +131,10 @@ int Run(int argc, char** argv) {
                         "exponentiated gradient, default), lbfgs (L-BFGS on Ceres); hdem only: sgd, sgd-approx, "
                         "sgd-empirical");
   AddHiddenAlias(learn_cmd, "--mstep", learn.m_step);
+  learn_cmd->add_option("--sgd-policy", learn.sgd_policy,
+                        "the sgd M-steps' soft-max policy: time-indexed (finite-horizon, default; each refresh costs "
+                        "one sweep per step of the longest trajectory) or stationary (discounted, as in the "
+                        "dissertation; each refresh costs soft value iteration's sweeps, independent of the length)");
   std::string learn_seed = "1";
   learn_cmd->add_option("--seed", learn_seed, "seed of the random starting weights and of the Gibbs chains (default 1)");
   learn_cmd->add_option("--max-seconds", learn.max_seconds,

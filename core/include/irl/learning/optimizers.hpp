@@ -26,6 +26,10 @@ struct OptimizerSummary {
   /// State-distribution push-forwards (one O(S A K) step of Eq. 6.15's recursion) that the
   /// stochastic M-steps made; 0 for the other optimisers.
   std::int64_t visitation_steps = 0;
+  /// Soft Bellman sweeps over all states (one O(S A K) backup each, with S A exponentials) that
+  /// the stochastic M-steps made to recompute their policy: the horizon per refresh for a
+  /// time-indexed policy, soft value iteration's sweeps for a stationary one; 0 for the others.
+  std::int64_t policy_sweeps = 0;
 };
 
 /// Adaptive exponentiated gradient descent with path-length bounds (Steinhardt and Liang; Eq.

@@ -104,15 +104,24 @@ inline Status RefreshPolicy(const MdpView& mdp, std::span<const double> weights,
 
 /// The policy of the options' kind for `weights`. kStationary writes slice 0 of w.policy only
 /// (and warm-starts from w.values unless `first`); CopyStationaryPolicy fills the other slices.
+/// Adds the soft Bellman sweeps it made to *sweeps.
 inline Status RefreshSgdPolicy(const MdpView& mdp, std::span<const double> weights, int horizon,
-                               const StochasticMStepOptions& options, bool first, MaxEntWorkspace& w) {
-  if (options.policy == SgdPolicy::kTimeIndexed) return RefreshPolicy(mdp, weights, horizon, w);
+                               const StochasticMStepOptions& options, bool first, MaxEntWorkspace& w,
+                               std::int64_t* sweeps) {
+  if (options.policy == SgdPolicy::kTimeIndexed) {
+    *sweeps += horizon;
+    return RefreshPolicy(mdp, weights, horizon, w);
+  }
   IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.reward));
   SoftValueIterationOptions soft;
   soft.tolerance = options.stationary_tolerance;
   soft.warm_start = !first;
   soft.deadline = options.deadline;
-  return SolveSoftValueIteration(mdp, w.reward, soft, w.soft, w.values, w.policy.first(mdp.sizes.rows()), nullptr);
+  SoftValueIterationSummary summary;
+  const Status status =
+      SolveSoftValueIteration(mdp, w.reward, soft, w.soft, w.values, w.policy.first(mdp.sizes.rows()), &summary);
+  *sweeps += summary.iterations;
+  return status;
 }
 
 /// Repeats slice 0 of the policy over the horizon, so that the workspace holds a time-indexed
@@ -158,7 +167,7 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
   auto policy_at = [&](std::size_t t) {
     return std::span<const double>(maxent.policy).subspan((stationary ? 0 : t) * rows, rows);
   };
-  IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, options, true, maxent));
+  IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, options, true, maxent, &sum.policy_sweeps));
   for (int it = 0; it < options.iterations; ++it) {
     if (options.deadline.Expired()) {
       sum.termination = Termination::kDeadline;
@@ -166,7 +175,7 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
     }
     const std::size_t t = static_cast<std::size_t>(it) % h;
     if (it > 0 && it % options.policy_refresh == 0) {
-      IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, options, false, maxent));
+      IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, options, false, maxent, &sum.policy_sweeps));
     }
     const std::span<const double> pi = policy_at(t);
     // mu_t for this variant.
@@ -227,10 +236,12 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
     // Without a deadline: the final policy must be complete, whatever time is left.
     StochasticMStepOptions final_options = options;
     final_options.deadline = Deadline{};
-    IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, final_options, false, maxent));
+    IRL_RETURN_IF_ERROR(
+        detail::RefreshSgdPolicy(mdp, weights, horizon, final_options, false, maxent, &sum.policy_sweeps));
     detail::CopyStationaryPolicy(rows, horizon, maxent);
     return Status::kOk;
   }
+  sum.policy_sweeps += horizon;
   return detail::RefreshPolicy(mdp, weights, horizon, maxent);
 }
 
