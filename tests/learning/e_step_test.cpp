@@ -248,6 +248,70 @@ TEST(HiddenDataEm, SampledAndExactEStepsLearnTheSameBehaviourUnderOcclusion) {
 namespace irl {
 namespace {
 
+// A scripted M-step for two restarts of `calls_per_restart` EM iterations at most. Restart
+// `settling` gets its weights back unchanged, so it converges at its first iteration; the other
+// restart's weights are set to 0 and to 0.5 e_0 by turns (0 last, after an odd number of
+// iterations), so they never settle and it runs out of iterations. EM calls the M-step once per
+// iteration, so the calls tell the restarts apart: restart 0 makes 1 call if it settles and
+// `calls_per_restart` if not.
+struct ScriptedMStep {
+  int settling = 0;
+  int calls_per_restart = 3;
+  mutable int calls = 0;
+
+  static Status Solve(const void* context, const MdpView&, const DemonstrationStatistics&, const MaxEntOptions&,
+                      MaxEntWorkspace&, std::span<double> weights) {
+    const auto* self = static_cast<const ScriptedMStep*>(context);
+    const int call = ++self->calls;
+    const int restart0_calls = self->settling == 0 ? 1 : self->calls_per_restart;
+    const int restart = call <= restart0_calls ? 0 : 1;
+    if (restart == self->settling) return Status::kOk;
+    const int k = restart == 0 ? call : call - restart0_calls;  // 1, 2, 3, ...
+    for (double& x : weights) x = 0.0;
+    if (k % 2 == 0) weights[0] = 0.5;
+    return Status::kOk;
+  }
+};
+
+TEST(HiddenDataEm, SummarySaysHowTheKeptRestartEnded) {
+  auto p = testing::MakeRandomProblem(41);
+  const MdpView mdp = p.mdp();
+  auto demos = testing::SampleExpert(p, 10, 10, 61);
+  std::vector<std::uint8_t> hidden(6, 0);
+  hidden[1] = hidden[4] = 1;
+  ASSERT_EQ(OccludeStates(hidden, *demos), Status::kOk);
+  int kept_the_unsettled = 0;
+  for (const int settling : {0, 1}) {
+    SCOPED_TRACE(::testing::Message() << "restart " << settling << " settles");
+    testing::ArenaBuffer buffer(HiddenDataEmWorkspace::Bytes(mdp.sizes, 10, demos->total_steps(), 3));
+    HiddenDataEmWorkspace w;
+    ASSERT_EQ(w.Create(buffer.arena, mdp.sizes, 10, demos->total_steps(), 3), Status::kOk);
+    ScriptedMStep script;
+    script.settling = settling;
+    HiddenDataEmOptions options;
+    options.hidden_candidates = hidden;
+    options.restarts = 2;
+    options.max_iterations = script.calls_per_restart;
+    options.weight_tolerance = 0.1;
+    options.m_step_hook = MStepHook{&ScriptedMStep::Solve, &script};
+    std::vector<double> theta(4);
+    HiddenDataEmSummary summary;
+    ASSERT_EQ(SolveHiddenDataEm(mdp, *demos, options, w, theta, &summary), Status::kOk);
+    EXPECT_EQ(script.calls, 1 + script.calls_per_restart);
+    EXPECT_EQ(summary.restarts_run, 2);
+    EXPECT_EQ(summary.restarts_converged, 1);
+    EXPECT_EQ(summary.iterations, 1 + script.calls_per_restart);
+    ASSERT_TRUE(summary.best_restart == 0 || summary.best_restart == 1);
+    EXPECT_EQ(summary.termination,
+              summary.best_restart == settling ? Termination::kConverged : Termination::kIterationLimit);
+    kept_the_unsettled += summary.best_restart != settling ? 1 : 0;
+    std::printf("restart %d settles: kept restart %d\n", settling, summary.best_restart);
+  }
+  // The case the summary used to get wrong (it said kConverged whenever any restart had
+  // converged) happens here at least once.
+  EXPECT_GE(kept_the_unsettled, 1);
+}
+
 TEST(EStep, PerTrajectoryCandidatesEqualSeparateRunsWithTheirOwnMasks) {
   auto p = testing::MakeRandomProblem(14);
   const MdpView mdp = p.mdp();

@@ -189,6 +189,26 @@ TEST(Deadline, AegReturnsTheBestPointEvaluatedBeforeTheDeadline) {
   ExpectIdentical(x, y);
 }
 
+TEST(Deadline, AegGivenAPassedDeadlineEvaluatesNothingAndSaysSo) {
+  ArenaBuffer buffer(AegWorkspace::Bytes(3));
+  AegWorkspace w;
+  ASSERT_EQ(w.Create(buffer.arena, 3), Status::kOk);
+  RecordedQuadratic f;
+  TickClock clock;
+  AegOptions options;
+  options.deadline = clock.After(1);  // the first reading is already past the limit
+  std::vector<double> x = {0.5, -0.25, 2.0};
+  OptimizerSummary summary;
+  ASSERT_EQ(MinimizeAeg(f, options, w, x, &summary), Status::kOk);
+  EXPECT_EQ(summary.termination, Termination::kDeadline);
+  EXPECT_EQ(summary.evaluations, 0);
+  EXPECT_TRUE(f.values.empty());
+  EXPECT_EQ(clock.ExpiredReadings(), 1);
+  EXPECT_EQ(x, (std::vector<double>{0.5, -0.25, 2.0}));  // the start, unchanged
+  EXPECT_TRUE(std::isnan(summary.best_value));             // not evaluated, so not 0
+  EXPECT_TRUE(std::isnan(summary.gradient_norm));
+}
+
 TEST(Deadline, NelderMeadReturnsTheBestVertexBeforeTheDeadline) {
   ArenaBuffer buffer(NelderMeadWorkspace::Bytes(3));
   NelderMeadWorkspace w;
@@ -515,6 +535,51 @@ TEST(Deadline, GibbsStopsAtASampleAndKeepsTheCompleteChains) {
       EXPECT_NEAR(total, 1.0, 1e-12) << t;
     }
   }
+}
+
+TEST(Deadline, GibbsGivenAPassedDeadlineKeepsItsStartingDrawAsOneSample) {
+  LearningSetup s(14);
+  ASSERT_TRUE(s.ok);
+  const MdpView mdp = s.p.mdp();
+  testing::Demonstrations& demos = *s.demos;
+  HideEvery(demos, 3, 1);
+  const std::vector<double> pi = testing::SoftPolicy(mdp, {0.4, -0.2, 0.9, -0.5}, kLength);
+  std::vector<double> marginals(kLength * mdp.sizes.rows(), 0.0);
+  EStepModel model;
+  model.policy = pi;
+  EStepOutput out;
+  out.stats = &s.stats;
+  out.step_marginals = marginals;
+  TickClock clock;
+  GibbsOptions options;
+  options.deadline = clock.After(1);  // the first reading, before the first kept sample, is past it
+  GibbsSummary summary;
+  ASSERT_EQ(ExpectationByGibbs(mdp, demos, model, options, s.em.gibbs, out, &summary), Status::kOk);
+  EXPECT_EQ(summary.termination, Termination::kDeadline);
+  EXPECT_EQ(summary.samples, 1);
+  EXPECT_EQ(summary.chains, 1);
+  EXPECT_EQ(clock.ExpiredReadings(), 1);
+  // One complete sample: at every step each trajectory contributes its share (1 / trajectories)
+  // to exactly one state-action pair, and observed pairs are where they were seen.
+  const double share = 1.0 / static_cast<double>(demos.size());
+  for (int t = 0; t < kLength; ++t) {
+    double total = 0.0;
+    for (std::size_t r = 0; r < mdp.sizes.rows(); ++r) {
+      const double m = marginals[static_cast<std::size_t>(t) * mdp.sizes.rows() + r];
+      total += m;
+      const double shares = m / share;
+      EXPECT_NEAR(shares, static_cast<double>(static_cast<long>(shares + 0.5)), 1e-9) << "t " << t << " row " << r;
+    }
+    EXPECT_NEAR(total, 1.0, 1e-12) << t;
+  }
+  for (std::int32_t i = 0; i < demos.size(); ++i) {
+    const auto steps = demos.Trajectory(i);
+    for (std::size_t t = 0; t < steps.size(); ++t) {
+      if (!steps[t].state_observed() || !steps[t].action_observed()) continue;
+      EXPECT_GE(marginals[t * mdp.sizes.rows() + mdp.Row(steps[t].state, steps[t].action)], share - 1e-12);
+    }
+  }
+  EXPECT_EQ(FirstNonFinite(std::vector<double>(s.stats.feature_counts.begin(), s.stats.feature_counts.end())), -1);
 }
 
 TEST(Deadline, StochasticMStepKeepsTheLastCompleteUpdate) {

@@ -214,7 +214,10 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
 }  // namespace detail
 
 /// Runs the sampled E-step and fills `out` like the exact E-steps (log_likelihood is set to 0:
-/// a chain does not estimate it). The chain starts from a forward-sampled completion. Fails with
+/// a chain does not estimate it). The chain starts from a forward-sampled completion. A deadline
+/// that passes before the first kept sample leaves one sample, the chain's current completion
+/// (an exact posterior draw followed by burn-in moves, which keep the posterior), with
+/// Termination::kDeadline and samples 1. Fails with
 /// kInvalidOptions, kInvalidArgument, kCapacityExceeded, or kNumericalFailure when some
 /// observation has probability 0 under the model.
 [[nodiscard]] inline Status ExpectationByGibbs(const MdpView& mdp, const TrajectoryStorage& set,
@@ -487,8 +490,15 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
       stop = true;
     }
   }
+  if (kept == 0) {
+    // The deadline passed before the first kept sample: the current completion is still a draw
+    // from the posterior, so it is the one sample rather than no estimate at all.
+    accumulate(true);
+    for (std::size_t f = 0; f < features; ++f) w.mean_of_means[f] = w.sample_counts[f];
+    kept = 1;
+    sum.chains = 1;
+  }
   sum.samples = kept;
-  if (kept == 0) return Status::kOk;  // deadline before any sample: outputs stay cleared
   DemonstrationStatistics& stats = *out.stats;
   for (std::size_t f = 0; f < features; ++f) stats.feature_counts[f] = w.mean_of_means[f];
   const double inverse = 1.0 / static_cast<double>(kept);

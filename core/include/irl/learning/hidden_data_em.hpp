@@ -136,6 +136,9 @@ struct HiddenDataEmSummary {
   int best_restart = -1;
   double best_entropy = 0.0;     ///< the MaxEnt dual of the kept solution
   double log_likelihood = 0.0;   ///< of the observations under the kept solution's last E-step
+  int restarts_converged = 0;    ///< restarts whose weights settled within weight_tolerance
+  /// kDeadline if the deadline ended the run; otherwise how the kept restart ended (kConverged,
+  /// or kIterationLimit if it ran out of EM iterations).
   Termination termination = Termination::kIterationLimit;
 };
 
@@ -187,6 +190,7 @@ struct HiddenDataEmSummary {
   Rng rng(options.seed);
   bool have_best = false;
   bool stopped = false;
+  Termination kept_termination = Termination::kIterationLimit;
   for (int r = 0; r < options.restarts && !stopped; ++r) {
     for (std::size_t f = 0; f < features; ++f) {
       w.current[f] = options.initial_weight_range * (2.0 * rng.NextDouble() - 1.0);
@@ -196,6 +200,7 @@ struct HiddenDataEmSummary {
                                                              w.maxent.soft, w.maxent.values, policy));
     double log_likelihood = 0.0;
     bool ran = false;
+    Termination ended = Termination::kIterationLimit;
     for (int it = 0; it < options.max_iterations; ++it) {
       if (options.deadline.Expired()) {
         sum.termination = Termination::kDeadline;
@@ -281,12 +286,13 @@ struct HiddenDataEmSummary {
         moved = d > moved ? d : moved;
       }
       if (moved <= options.weight_tolerance) {
-        sum.termination = Termination::kConverged;
+        ended = Termination::kConverged;
         break;
       }
     }
     if (!ran) break;
     ++sum.restarts_run;
+    if (ended == Termination::kConverged) ++sum.restarts_converged;
     double entropy = 0.0;
     IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, w.stats, m_step.discount, w.current, w.maxent, &entropy, {}));
     if (!have_best || entropy > sum.best_entropy) {
@@ -294,6 +300,7 @@ struct HiddenDataEmSummary {
       sum.best_entropy = entropy;
       sum.best_restart = r;
       sum.log_likelihood = log_likelihood;
+      kept_termination = ended;
       for (std::size_t f = 0; f < features; ++f) w.best[f] = w.current[f];
     }
   }
@@ -303,6 +310,7 @@ struct HiddenDataEmSummary {
     return Status::kOk;
   }
   for (std::size_t f = 0; f < features; ++f) weights[f] = w.best[f];
+  sum.termination = stopped ? Termination::kDeadline : kept_termination;
   // Leave the kept solution's policy in the workspace.
   IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.maxent.reward));
   return SolveFiniteHorizonSoftValueIteration(mdp, w.maxent.reward, horizon, m_step.discount, w.maxent.soft,

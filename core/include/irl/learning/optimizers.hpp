@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "irl/core/arena.hpp"
@@ -20,8 +21,10 @@ namespace irl {
 struct OptimizerSummary {
   int iterations = 0;
   int evaluations = 0;
-  double best_value = 0.0;       ///< objective at the returned point
-  double gradient_norm = 0.0;    ///< max-norm of the gradient at the returned point (gradient methods)
+  /// Objective at the returned point. NaN if no point was evaluated (AEG given a deadline that
+  /// had already passed: then evaluations is 0 and the returned point is the start).
+  double best_value = 0.0;
+  double gradient_norm = 0.0;    ///< max-norm of the gradient at the returned point (gradient methods; NaN as above)
   Termination termination = Termination::kIterationLimit;
   /// State-distribution push-forwards (one O(S A K) step of Eq. 6.15's recursion) that the
   /// stochastic M-steps made; 0 for the other optimisers.
@@ -182,8 +185,8 @@ template <class Objective>
     }
   }
   for (std::size_t i = 0; i < n; ++i) x[i] = best[i];
-  sum.best_value = best_value;
-  sum.gradient_norm = best_gradient;
+  sum.best_value = have_best ? best_value : std::numeric_limits<double>::quiet_NaN();
+  sum.gradient_norm = have_best ? best_gradient : std::numeric_limits<double>::quiet_NaN();
   return Status::kOk;
 }
 
