@@ -401,11 +401,12 @@ TEST(R8MStepError, SgdEmpiricalHasTheLowestErrorAndSgdAndSgdApproxAreClose) {
       EXPECT_NEAR(p[0].mean_ile(), p[1].mean_ile(), 0.25);
     }
   }
-  // The sweep with 100 trials per point (irl_experiment r8 --trials 100): SGD-Empirical has the
-  // lowest mean ILE at every occlusion level, as in Fig. 7.13, by a factor of 2 to 4 at 0 to 2
-  // occluded states but within about one standard error at 4 to 6 (6: 36.9 against 38.8 and
-  // 37.1). DISCREPANCY: SGD and SGD-Approx are close at 0, 1, 2, 4, 5 and 6 occluded states but
-  // not at 3 (10.0 against 6.1). Those points are too costly to assert here.
+  // The sweep with 300 trials per point (irl_experiment r8 --trials 300): SGD-Empirical has the
+  // lowest mean ILE at 0 to 5 occluded states, 3.7 to 4.9 paired standard errors below both
+  // others at 0 to 4; at 5 and 6 the three are within 2 standard errors of each other (6:
+  // SGD-Approx 37.1, SGD-Empirical 37.7, SGD 38.5). SGD and SGD-Approx are close at every level:
+  // the median paired difference is 0 and the mean within 1.9 standard errors. Those points are
+  // too costly to assert here.
 }
 
 TEST(R9MStepTime, SgdRecomputesItsStateDistributionAndItsApproximationsDoNot) {
@@ -425,13 +426,17 @@ TEST(R9MStepTime, SgdRecomputesItsStateDistributionAndItsApproximationsDoNot) {
   // length".
   //
   // Policy sweeps (soft Bellman backups over all states, O(S A K) and S A exponentials each),
-  // which all three methods make alike. The policy is recomputed before update 0, after every
-  // 10 updates and once at the end: 201 times. A time-indexed policy costs L sweeps each time,
-  // 201 L: 5,025 at L = 25 and 20,100 at L = 100, so with it no method is constant in the
-  // length, and SGD's lead in cost over its approximations is a constant factor (the sweep:
-  // 1.8x at L = 150). The dissertation's stationary Pr(a | s) costs soft value iteration's
-  // sweeps to its tolerance from a warm start, which does not depend on L: the approximations'
-  // whole M-step is then constant in the length, as Fig. 7.14 says.
+  // which all three methods make alike. The policy is recomputed before update 0, every r
+  // updates and once at the end: floor(1999 / r) + 2 times.
+  // - Time-indexed, L sweeps each time. Refreshed every r = 10 updates, as the dissertation
+  //   does, that is 201 L sweeps (5,025 at L = 25, 20,100 at L = 100): no method would be
+  //   constant in the length, and SGD's lead in cost only a constant factor (1.8x at L = 150 in
+  //   the sweep). The default refreshes it every r = max(10, L) updates instead: 81 x 25 = 2,025
+  //   and 21 x 100 = 2,100 sweeps, about one per update whatever the length.
+  // - Stationary (the dissertation's Pr(a | s)), refreshed every 10 updates: soft value
+  //   iteration's sweeps to its tolerance from a warm start, which do not depend on L.
+  // Either way the approximations' whole M-step is then constant in the length, as Fig. 7.14
+  // says, and SGD's grows with it.
   constexpr int kShort = 25;
   constexpr int kLong = 100;
   const std::int64_t expected[3][2] = {{24000, 99000}, {1920, 1980}, {0, 0}};
@@ -460,8 +465,8 @@ TEST(R9MStepTime, SgdRecomputesItsStateDistributionAndItsApproximationsDoNot) {
                     o.m_step_cpu_seconds);
       }
       if (policy == SgdPolicy::kTimeIndexed) {
-        EXPECT_EQ(sweeps[0], 201 * kShort);
-        EXPECT_EQ(sweeps[1], 201 * kLong);
+        EXPECT_EQ(sweeps[0], 81 * kShort);
+        EXPECT_EQ(sweeps[1], 21 * kLong);
       } else {
         // Measured at L = 25 / 100: SGD 19,992 / 21,228, SGD-Approx 18,266 / 17,696,
         // SGD-Empirical 16,916 / 15,561 (about 90 sweeps per refresh at discount 0.9).

@@ -5,9 +5,9 @@
 ///   grad_t = sum_s sum_a (mu_t(s) pi_t(a | s) - Pr~(s, a; t)) phi(s, a),
 /// where Pr~(s, a; t) is the E-step's state-action distribution at step t, and the weights take
 /// one step theta -= rate * grad_t per time step, cycling through t = 0 .. horizon-1. The policy
-/// pi is recomputed (finite-horizon soft value iteration) every `policy_refresh` steps, as in the
-/// dissertation's 10,000 iterations with updates after blocks of 10. The variants differ in the
-/// state distribution mu_t:
+/// pi is recomputed every `policy_refresh` updates, as in the dissertation's 10,000 iterations
+/// with updates after blocks of 10 (see the option for the schedule of a time-indexed policy).
+/// The variants differ in the state distribution mu_t:
 /// - kSgd: the learner's own visitation, mu_0 = sum_a Pr~(s, a; 0) pushed forward through pi
 ///   (Eq. 6.15);
 /// - kSgdApprox: one step of projection from the E-step's previous state distribution,
@@ -24,7 +24,9 @@
 /// previous update's mu_{t-1} one step forward (O(S A K) per update, like SGD-Approx); the
 /// dissertation computes it recursively from mu_0 (section 7.2.3: "the need to recursively
 /// calculate the state distribution for t timesteps"), which `kRecursive` follows at O(t S A K)
-/// per update. The two give the same mu_t whenever the policy has not been refreshed in between.
+/// per update. The two give the same mu_t whenever the policy has not been refreshed in between,
+/// and so always when refreshes fall at t = 0, as the default schedule of a time-indexed policy
+/// (every `horizon` updates) makes them for horizons of 10 or more.
 
 #include <cstddef>
 #include <cstdint>
@@ -60,7 +62,13 @@ struct StochasticMStepOptions {
   StochasticMStep variant = StochasticMStep::kSgdEmpirical;
   double learning_rate = 0.05;
   int iterations = 10000;       ///< per-step updates
-  int policy_refresh = 10;      ///< updates between recomputations of pi
+  /// Updates between recomputations of pi. 0 (the default) chooses by the policy's cost: 10 for
+  /// kStationary, as the dissertation, and max(10, horizon) for kTimeIndexed, whose every
+  /// recomputation costs `horizon` sweeps, so that its cost per update stays constant in the
+  /// length (at most one sweep per update) and SGD-Approx and SGD-Empirical keep the constant
+  /// cost per update that section 7.2.3 gives them. With trajectories of at most 10 steps the
+  /// two schedules are the same.
+  int policy_refresh = 0;
   double max_magnitude = 1e4;   ///< weights are clamped to [-max, max]
   SgdPolicy policy = SgdPolicy::kTimeIndexed;
   SgdVisitation visitation = SgdVisitation::kCarried;  ///< kSgd only
@@ -70,7 +78,7 @@ struct StochasticMStepOptions {
   Deadline deadline{};
 
   [[nodiscard]] Status Validate() const {
-    return (learning_rate > 0.0 && iterations >= 1 && policy_refresh >= 1 && max_magnitude > 0.0 &&
+    return (learning_rate > 0.0 && iterations >= 1 && policy_refresh >= 0 && max_magnitude > 0.0 &&
             stationary_tolerance > 0.0)
                ? Status::kOk
                : Status::kInvalidOptions;
@@ -163,6 +171,9 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
   };
   const bool stationary = options.policy == SgdPolicy::kStationary;
   if (stationary && !(mdp.discount < 1.0)) return Status::kInvalidArgument;
+  const int refresh = options.policy_refresh > 0 ? options.policy_refresh
+                      : stationary               ? 10
+                                                 : (horizon > 10 ? horizon : 10);
   // The slice of the policy in use at step t.
   auto policy_at = [&](std::size_t t) {
     return std::span<const double>(maxent.policy).subspan((stationary ? 0 : t) * rows, rows);
@@ -174,7 +185,7 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
       break;
     }
     const std::size_t t = static_cast<std::size_t>(it) % h;
-    if (it > 0 && it % options.policy_refresh == 0) {
+    if (it > 0 && it % refresh == 0) {
       IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, options, false, maxent, &sum.policy_sweeps));
     }
     const std::span<const double> pi = policy_at(t);
