@@ -402,6 +402,10 @@ const char* SgdPolicyName(SgdPolicy policy) {
 }
 
 bool ParseSgdPolicy(const std::string& name, SgdPolicy* policy) {
+  if (name == "time-indexed") {  // irl learn's spelling
+    *policy = SgdPolicy::kTimeIndexed;
+    return true;
+  }
   constexpr SgdPolicy kValues[] = {SgdPolicy::kTimeIndexed, SgdPolicy::kStationary};
   return ParseByName(name, kValues, SgdPolicyName, policy);
 }

@@ -202,8 +202,9 @@ struct BallSortingOutcome {
 /// permutation hidden in every trajectory and given to Hidden Data EM as the candidates of its
 /// hidden steps. Hidden Data EM runs with the Gibbs E-step (section 7.2.3: "solved using Gibbs
 /// sampling", the single-site sampler, not the blocked one of section 7.2) and the stochastic
-/// M-step `method` (StochasticMStepOptions: 10,000 per-step updates, the policy recomputed every
-/// 10), from one random start.
+/// M-step `method` (StochasticMStepOptions: 10,000 per-step updates, the policy recomputed on
+/// its default schedule, every max(10, length) updates for the time-indexed policy and every 10
+/// for the stationary one), from one random start.
 struct MStepTrial {
   MStepMethod method = MStepMethod::kSgdEmpirical;
   int states = 6;  ///< 6 or 25
@@ -217,7 +218,7 @@ struct MStepTrial {
   /// SGD as the dissertation computes it, mu_t recomputed from mu_0 at every update (section
   /// 7.2.3), with the library's time-indexed policy (StochasticMStepOptions explains both
   /// choices; the dissertation's stationary policy is `--sgd-policy stationary`, which in R8 gave
-  /// SGD-Empirical the lowest error only at 0 to 2 occluded states).
+  /// SGD-Empirical the lowest error only at 0 to 2 and 4 occluded states).
   SgdPolicy sgd_policy = SgdPolicy::kTimeIndexed;
   SgdVisitation sgd_visitation = SgdVisitation::kRecursive;
 };

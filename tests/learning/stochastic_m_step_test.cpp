@@ -182,3 +182,46 @@ INSTANTIATE_TEST_SUITE_P(
 
 }  // namespace
 }  // namespace irl
+
+namespace irl {
+namespace {
+
+// The refresh schedule, counted by the M-step's own policy sweeps: a time-indexed refresh is
+// `horizon` sweeps, made before update 0, after every r-th update and once at the end, so
+// 100 updates make (floor(99 / r) + 2) refreshes.
+TEST(StochasticMStep, RefreshesItsPolicyOnTheScheduleItIsGiven) {
+  const CompleteData data = MakeCompleteData(4, 20);
+  ASSERT_FALSE(data.marginals.empty());
+  const MdpView mdp = data.problem.mdp();
+  ArenaBuffer buffer(MaxEntWorkspace::Bytes(mdp.sizes, 10) + StochasticMStepWorkspace::Bytes(mdp.sizes));
+  MaxEntWorkspace mw;
+  StochasticMStepWorkspace sw;
+  ASSERT_EQ(mw.Create(buffer.arena, mdp.sizes, 10), Status::kOk);
+  ASSERT_EQ(sw.Create(buffer.arena, mdp.sizes), Status::kOk);
+  struct Case {
+    int horizon;
+    int refresh;  ///< the option; 0 is the default schedule
+    std::int64_t sweeps;
+  };
+  // Default: r = max(10, horizon) = 10 at horizons 7 and 10. Explicit intervals are kept as
+  // given, also when they do not divide the horizon.
+  const Case cases[] = {{7, 0, 11 * 7}, {10, 0, 11 * 10}, {10, 3, 35 * 10}, {10, 7, 16 * 10}, {7, 1, 101 * 7}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(::testing::Message() << "horizon " << c.horizon << ", policy_refresh " << c.refresh);
+    StochasticMStepOptions options;
+    options.variant = StochasticMStep::kSgdApprox;
+    options.iterations = 100;
+    options.policy_refresh = c.refresh;
+    std::vector<double> theta(4, 0.0);
+    OptimizerSummary summary;
+    ASSERT_EQ(SolveStochasticMStep(mdp, data.marginals, c.horizon, options, mw, sw, theta, &summary), Status::kOk);
+    EXPECT_EQ(summary.iterations, 100);
+    EXPECT_EQ(summary.policy_sweeps, c.sweeps);
+  }
+  StochasticMStepOptions negative;
+  negative.policy_refresh = -1;
+  EXPECT_EQ(negative.Validate(), Status::kInvalidOptions);
+}
+
+}  // namespace
+}  // namespace irl

@@ -470,7 +470,7 @@ TEST(R9MStepTime, SgdRecomputesItsStateDistributionAndItsApproximationsDoNot) {
       } else {
         // Measured at L = 25 / 100: SGD 19,992 / 21,228, SGD-Approx 18,266 / 17,696,
         // SGD-Empirical 16,916 / 15,561 (about 90 sweeps per refresh at discount 0.9).
-        EXPECT_GE(sweeps[0], 201);
+        EXPECT_GT(sweeps[0], 20 * 201);  // far more than one sweep per refresh
         EXPECT_LT(static_cast<double>(sweeps[1]), 1.5 * static_cast<double>(sweeps[0]));
         EXPECT_GT(static_cast<double>(sweeps[1]), static_cast<double>(sweeps[0]) / 1.5);
       }

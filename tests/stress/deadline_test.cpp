@@ -449,6 +449,47 @@ TEST_F(DeadlineHiddenDataEm, ADeadlineInsideAnMStepKeepsThatMStepsBestPoint) {
   ExpectIdentical(theta, rebuilt);
 }
 
+TEST_F(DeadlineHiddenDataEm, ARestartCutInsideAnEStepDoesNotDisplaceACompleteOne) {
+  // Gibbs E-step of exactly 2 chains x 5 samples (no tolerance can end it), one reading each,
+  // and the 4-iteration AEG M-step: 1 + 10 + 4 = 15 readings per EM iteration, 2 iterations per
+  // restart. Restart 1 takes readings 1-30; restart 2's first iteration 31-45; reading 46 opens
+  // its second, 47 is that E-step's first sample and 48 stops it. Restart 2 has then run (its
+  // weights are its first iteration's), but its entropy would come from one sample's
+  // statistics, so restart 1 stays the kept solution.
+  auto options_for = [](int restarts) {
+    HiddenDataEmOptions options = FixedWorkEm();
+    options.e_step = EStepMethod::kGibbs;
+    options.gibbs.tolerance = 0.0;
+    options.gibbs.max_samples = 5;
+    options.gibbs.steady_samples = 5;
+    options.gibbs.max_chains = 2;
+    options.max_iterations = 2;
+    options.restarts = restarts;
+    // With this seed restart 2's entropy from the one-sample statistics is the higher, so a
+    // comparison on it would have kept the cut restart.
+    options.seed = 2;
+    return options;
+  };
+  TickClock clock;
+  HiddenDataEmOptions options = options_for(2);
+  options.deadline = clock.After(48);
+  std::vector<double> theta;
+  HiddenDataEmSummary summary;
+  ASSERT_EQ(Run(options, theta, &summary), Status::kOk);
+  EXPECT_EQ(summary.termination, Termination::kDeadline);
+  EXPECT_EQ(clock.reads, 48);
+  EXPECT_EQ(clock.ExpiredReadings(), 1);
+  EXPECT_EQ(summary.restarts_run, 2);
+  EXPECT_EQ(summary.iterations, 3);
+  EXPECT_EQ(summary.best_restart, 0);
+  std::vector<double> first;
+  HiddenDataEmSummary first_summary;
+  ASSERT_EQ(Run(options_for(1), first, &first_summary), Status::kOk);
+  EXPECT_EQ(first_summary.iterations, 2);
+  ExpectIdentical(theta, first);
+  EXPECT_EQ(summary.best_entropy, first_summary.best_entropy);
+}
+
 TEST_F(DeadlineHiddenDataEm, SampledEStepsAndStochasticMStepsStopWithinOneReadingEach) {
   for (const EStepMethod e : {EStepMethod::kGibbs, EStepMethod::kForwardBackward}) {
     for (const int readings : {3, 40, 200}) {

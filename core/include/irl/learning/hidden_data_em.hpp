@@ -184,6 +184,7 @@ struct HiddenDataEmSummary {
     sum.restarts_run = 1;
     sum.iterations = 1;
     sum.best_restart = 0;
+    sum.restarts_converged = m_summary.termination == Termination::kConverged ? 1 : 0;
     sum.termination = m_summary.termination;
     return EvaluateMaxEntDual(mdp, w.stats, m_step.discount, weights, w.maxent, &sum.best_entropy, {});
   }
@@ -200,6 +201,7 @@ struct HiddenDataEmSummary {
                                                              w.maxent.soft, w.maxent.values, policy));
     double log_likelihood = 0.0;
     bool ran = false;
+    bool partial_statistics = false;  // the last E-step was cut short
     Termination ended = Termination::kIterationLimit;
     for (int it = 0; it < options.max_iterations; ++it) {
       if (options.deadline.Expired()) {
@@ -245,6 +247,7 @@ struct HiddenDataEmSummary {
         // The chain's statistics are partial: keep the weights of the last complete iteration.
         sum.termination = Termination::kDeadline;
         stopped = true;
+        partial_statistics = true;
         break;
       }
       log_likelihood = out.log_likelihood;
@@ -295,7 +298,9 @@ struct HiddenDataEmSummary {
     if (ended == Termination::kConverged) ++sum.restarts_converged;
     double entropy = 0.0;
     IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, w.stats, m_step.discount, w.current, w.maxent, &entropy, {}));
-    if (!have_best || entropy > sum.best_entropy) {
+    // A restart whose last E-step was cut has its entropy from partial statistics: it is kept
+    // only if no complete restart can be compared with it.
+    if (!have_best || (!partial_statistics && entropy > sum.best_entropy)) {
       have_best = true;
       sum.best_entropy = entropy;
       sum.best_restart = r;

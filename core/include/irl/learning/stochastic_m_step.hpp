@@ -65,7 +65,7 @@ struct StochasticMStepOptions {
   /// Updates between recomputations of pi. 0 (the default) chooses by the policy's cost: 10 for
   /// kStationary, as the dissertation, and max(10, horizon) for kTimeIndexed, whose every
   /// recomputation costs `horizon` sweeps, so that its cost per update stays constant in the
-  /// length (at most one sweep per update) and SGD-Approx and SGD-Empirical keep the constant
+  /// length (about one sweep per update) and SGD-Approx and SGD-Empirical keep the constant
   /// cost per update that section 7.2.3 gives them. With trajectories of at most 10 steps the
   /// two schedules are the same.
   int policy_refresh = 0;
@@ -144,8 +144,9 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
 
 /// Runs the stochastic M-step from the weights passed in, against `step_marginals`
 /// (horizon * S * A, from an E-step). On return `weights` holds the final weights and the
-/// MaxEnt workspace their time-indexed policy. O(iterations S A (F + K) + iterations /
-/// policy_refresh horizon S A K).
+/// MaxEnt workspace their time-indexed policy. O(iterations S A (F + K)) plus, per refresh (every
+/// r updates, r as `policy_refresh` chooses), O(horizon S A K) for a time-indexed policy or
+/// soft value iteration's sweeps for a stationary one.
 [[nodiscard]] inline Status SolveStochasticMStep(const MdpView& mdp, std::span<const double> step_marginals,
                                                  int horizon, const StochasticMStepOptions& options,
                                                  MaxEntWorkspace& maxent, StochasticMStepWorkspace& w,
