@@ -14,9 +14,12 @@ namespace irl::experiments {
 
 namespace {
 
-/// Sets *out to the value among `values` whose name_of() is `name`; false if none is.
+/// Sets *out to the value among `values` whose name_of() is `name`; false if none is. A '-' in
+/// `name` matches the '_' of a name, so the `irl` program's spellings (time-indexed, sgd-approx)
+/// are accepted beside the CSV's (time_indexed, sgd_approx).
 template <class E, std::size_t N, class NameOf>
-bool ParseByName(const std::string& name, const E (&values)[N], NameOf name_of, E* out) {
+bool ParseByName(std::string name, const E (&values)[N], NameOf name_of, E* out) {
+  for (char& c : name) c = c == '-' ? '_' : c;
   for (const E v : values) {
     if (name == name_of(v)) {
       *out = v;
@@ -350,9 +353,8 @@ bool ParseLearner(const std::string& name, Learner* learner) {
 const char* IrlStarStartName(IrlStarStart start) { return start == IrlStarStart::kZero ? "zero" : "random"; }
 
 bool ParseIrlStarStart(const std::string& name, IrlStarStart* start) {
-  if (name != "zero" && name != "random") return false;
-  *start = name == "zero" ? IrlStarStart::kZero : IrlStarStart::kRandom;
-  return true;
+  constexpr IrlStarStart kValues[] = {IrlStarStart::kZero, IrlStarStart::kRandom};
+  return ParseByName(name, kValues, IrlStarStartName, start);
 }
 
 const char* FugitiveOcclusionName(FugitiveOcclusion occlusion) {
@@ -402,10 +404,6 @@ const char* SgdPolicyName(SgdPolicy policy) {
 }
 
 bool ParseSgdPolicy(const std::string& name, SgdPolicy* policy) {
-  if (name == "time-indexed") {  // irl learn's spelling
-    *policy = SgdPolicy::kTimeIndexed;
-    return true;
-  }
   constexpr SgdPolicy kValues[] = {SgdPolicy::kTimeIndexed, SgdPolicy::kStationary};
   return ParseByName(name, kValues, SgdPolicyName, policy);
 }

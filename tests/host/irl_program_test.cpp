@@ -262,7 +262,6 @@ TEST_F(IrlProgram, SgdPolicyChoosesTheStochasticMStepsPolicy) {
   const Json indexed = Json::parse(Ok(learn + " --sgd-policy time-indexed"));
   const Json stationary = Json::parse(Ok(learn + " --sgd-policy stationary"));
   EXPECT_EQ(plain["weights"], indexed["weights"]);
-  EXPECT_EQ(Json::parse(Ok(learn + " --sgd-policy time_indexed"))["weights"], indexed["weights"]);  // irl_experiment's spelling
   EXPECT_EQ(Json::parse(Ok(learn + " --sgd-policy stationary"))["weights"], stationary["weights"]);
   ASSERT_EQ(stationary["weights"].size(), indexed["weights"].size());
   double largest_difference = 0.0;

@@ -239,14 +239,20 @@ INSTANTIATE_TEST_SUITE_P(
         SweepCase{"r18", {"--trajectories", "1", "--length", "2", "--repeats", "1", "--trials", "2"}, 6}),  // 3 x 2
     [](const ::testing::TestParamInfo<SweepCase>& info) { return std::string(info.param.name); });
 
-TEST(ExperimentProgram, ListsExactlyTheSweepsTestedHere) {
+/// The program's `--help` text ("" if it did not exit with status 0).
+std::string HelpText() {
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
                                     ("irl_resume_help_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string log = (dir / "help.txt").string();
-  ASSERT_EQ(Wait(Start({"--help"}, log)), 0);
+  const int status = Wait(Start({"--help"}, log));
   const std::string help = ReadFile(log);
   std::filesystem::remove_all(dir);
+  return status == 0 ? help : std::string();
+}
+
+TEST(ExperimentProgram, ListsExactlyTheSweepsTestedHere) {
+  const std::string help = HelpText();
   // The experiment list: lines "  rN  Fig. ..." between "experiments:" and "flags:".
   const std::size_t begin = help.find("experiments:\n");
   const std::size_t end = help.find("\nflags:");
@@ -267,12 +273,10 @@ TEST(ExperimentProgram, ListsExactlyTheSweepsTestedHere) {
 // value), but must never be reported as an unknown flag; --max-seconds 0 keeps a sweep whose
 // values are all good from starting a trial.
 TEST(ExperimentProgram, AcceptsEveryFlagItsHelpLists) {
+  const std::string help = HelpText();
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
                                     ("irl_help_flags_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const std::string log = (dir / "help.txt").string();
-  ASSERT_EQ(Wait(Start({"--help"}, log)), 0);
-  const std::string help = ReadFile(log);
   const std::size_t begin = help.find("experiment flags:\n");
   ASSERT_NE(begin, std::string::npos) << help;
   std::istringstream lines(help.substr(begin));
@@ -315,6 +319,21 @@ class FlagChecks : public ::testing::Test {
   std::string csv_;
   std::string log_;
 };
+
+TEST_F(FlagChecks, NamesAreAcceptedInTheIrlProgramsSpellingToo) {
+  // "time-indexed" and "sgd-approx" as `irl learn` writes them, "time_indexed" as the CSV does.
+  // --max-seconds 0 starts no trial, so a sweep that accepts them exits with status 3.
+  for (const std::string policy : {"time-indexed", "time_indexed"}) {
+    SCOPED_TRACE(policy);
+    std::filesystem::remove(csv_);
+    EXPECT_EQ(Wait(Start({"r9", "--sgd-policy", policy, "--methods", "sgd-approx,sgd_empirical", "--max-seconds", "0",
+                          "--out", csv_},
+                         log_)),
+              3)
+        << ReadFile(log_);
+  }
+  EXPECT_EQ(Wait(Start({"r9", "--sgd-policy", "time=indexed", "--out", csv_}, log_)), 2);
+}
 
 TEST_F(FlagChecks, ProgramRejectsBadFlagsWithStatusTwo) {
   EXPECT_EQ(Wait(Start({"r1", "--trials", "zero", "--out", csv_}, log_)), 2);

@@ -515,25 +515,33 @@ TEST_F(DeadlineHiddenDataEm, SampledEStepsAndStochasticMStepsStopWithinOneReadin
   }
 }
 
-TEST(Deadline, GibbsStopsAtASampleAndKeepsTheCompleteChains) {
-  LearningSetup s(14);
-  ASSERT_TRUE(s.ok);
-  const MdpView mdp = s.p.mdp();
-  testing::Demonstrations& demos = *s.demos;
-  HideEvery(demos, 3, 1);
-  const std::vector<double> pi = testing::SoftPolicy(mdp, {0.4, -0.2, 0.9, -0.5}, kLength);
-  auto run = [&](const GibbsOptions& options, std::vector<double>& counts, std::vector<double>& marginals,
-                 GibbsSummary* summary) {
-    marginals.assign(kLength * mdp.sizes.rows(), 0.0);
+/// The Gibbs E-step on every third step hidden, under a fixed soft policy.
+class DeadlineGibbs : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(s.ok);
+    HideEvery(*s.demos, 3, 1);
+    pi = testing::SoftPolicy(s.p.mdp(), {0.4, -0.2, 0.9, -0.5}, kLength);
+  }
+  /// Runs the E-step; `counts` and `marginals` receive its feature counts and step marginals.
+  Status Run(const GibbsOptions& options, std::vector<double>& counts, std::vector<double>& marginals,
+             GibbsSummary* summary) {
+    marginals.assign(kLength * s.p.mdp().sizes.rows(), 0.0);
     EStepModel model;
     model.policy = pi;
     EStepOutput out;
     out.stats = &s.stats;
     out.step_marginals = marginals;
-    const Status status = ExpectationByGibbs(mdp, demos, model, options, s.em.gibbs, out, summary);
+    const Status status = ExpectationByGibbs(s.p.mdp(), *s.demos, model, options, s.em.gibbs, out, summary);
     counts.assign(s.stats.feature_counts.begin(), s.stats.feature_counts.end());
     return status;
-  };
+  }
+  LearningSetup s{14};
+  std::vector<double> pi;
+};
+
+TEST_F(DeadlineGibbs, StopsAtASampleAndKeepsTheCompleteChains) {
+  const MdpView mdp = s.p.mdp();
   // No tolerance: every chain runs its 10 samples.
   GibbsOptions base;
   base.tolerance = 0.0;
@@ -547,14 +555,14 @@ TEST(Deadline, GibbsStopsAtASampleAndKeepsTheCompleteChains) {
     GibbsOptions options = base;
     options.deadline = clock.After(31);
     GibbsSummary summary;
-    ASSERT_EQ(run(options, counts, marginals, &summary), Status::kOk);
+    ASSERT_EQ(Run(options, counts, marginals, &summary), Status::kOk);
     EXPECT_EQ(summary.termination, Termination::kDeadline);
     EXPECT_EQ(summary.samples, 30);
     EXPECT_EQ(summary.chains, 3);
     EXPECT_EQ(clock.ExpiredReadings(), 1);
     GibbsOptions fixed = base;
     fixed.max_chains = 3;
-    ASSERT_EQ(run(fixed, rerun_counts, rerun_marginals, nullptr), Status::kOk);
+    ASSERT_EQ(Run(fixed, rerun_counts, rerun_marginals, nullptr), Status::kOk);
     ExpectIdentical(counts, rerun_counts);
     ExpectIdentical(marginals, rerun_marginals);
   }
@@ -564,7 +572,7 @@ TEST(Deadline, GibbsStopsAtASampleAndKeepsTheCompleteChains) {
     GibbsOptions options = base;
     options.deadline = clock.After(35);
     GibbsSummary summary;
-    ASSERT_EQ(run(options, counts, marginals, &summary), Status::kOk);
+    ASSERT_EQ(Run(options, counts, marginals, &summary), Status::kOk);
     EXPECT_EQ(summary.termination, Termination::kDeadline);
     EXPECT_EQ(summary.samples, 34);
     EXPECT_EQ(summary.chains, 4);
@@ -578,24 +586,15 @@ TEST(Deadline, GibbsStopsAtASampleAndKeepsTheCompleteChains) {
   }
 }
 
-TEST(Deadline, GibbsGivenAPassedDeadlineKeepsItsStartingDrawAsOneSample) {
-  LearningSetup s(14);
-  ASSERT_TRUE(s.ok);
+TEST_F(DeadlineGibbs, GivenAPassedDeadlineKeepsItsStartingDrawAsOneSample) {
   const MdpView mdp = s.p.mdp();
-  testing::Demonstrations& demos = *s.demos;
-  HideEvery(demos, 3, 1);
-  const std::vector<double> pi = testing::SoftPolicy(mdp, {0.4, -0.2, 0.9, -0.5}, kLength);
-  std::vector<double> marginals(kLength * mdp.sizes.rows(), 0.0);
-  EStepModel model;
-  model.policy = pi;
-  EStepOutput out;
-  out.stats = &s.stats;
-  out.step_marginals = marginals;
+  const testing::Demonstrations& demos = *s.demos;
   TickClock clock;
   GibbsOptions options;
   options.deadline = clock.After(1);  // the first reading, before the first kept sample, is past it
   GibbsSummary summary;
-  ASSERT_EQ(ExpectationByGibbs(mdp, demos, model, options, s.em.gibbs, out, &summary), Status::kOk);
+  std::vector<double> counts, marginals;
+  ASSERT_EQ(Run(options, counts, marginals, &summary), Status::kOk);
   EXPECT_EQ(summary.termination, Termination::kDeadline);
   EXPECT_EQ(summary.samples, 1);
   EXPECT_EQ(summary.chains, 1);
@@ -620,7 +619,7 @@ TEST(Deadline, GibbsGivenAPassedDeadlineKeepsItsStartingDrawAsOneSample) {
       EXPECT_GE(marginals[t * mdp.sizes.rows() + mdp.Row(steps[t].state, steps[t].action)], share - 1e-12);
     }
   }
-  EXPECT_EQ(FirstNonFinite(std::vector<double>(s.stats.feature_counts.begin(), s.stats.feature_counts.end())), -1);
+  EXPECT_EQ(FirstNonFinite(counts), -1);
 }
 
 TEST(Deadline, StochasticMStepKeepsTheLastCompleteUpdate) {

@@ -511,7 +511,7 @@ void RunLearn(const LearnOptions& options) {
   SgdPolicy sgd_policy = SgdPolicy::kTimeIndexed;
   if (options.sgd_policy == "stationary") {
     sgd_policy = SgdPolicy::kStationary;
-  } else if (options.sgd_policy != "time-indexed" && options.sgd_policy != "time_indexed") {  // both spellings
+  } else if (options.sgd_policy != "time-indexed") {
     throw BadInput("--sgd-policy: \"" + options.sgd_policy.substr(0, 40) + "\" is not one of time-indexed, stationary");
   }
   const bool stochastic =

@@ -205,7 +205,6 @@ struct HiddenDataEmSummary {
     Termination ended = Termination::kIterationLimit;
     for (int it = 0; it < options.max_iterations; ++it) {
       if (options.deadline.Expired()) {
-        sum.termination = Termination::kDeadline;
         stopped = true;
         break;
       }
@@ -245,7 +244,6 @@ struct HiddenDataEmSummary {
       }
       if (cut) {
         // The chain's statistics are partial: keep the weights of the last complete iteration.
-        sum.termination = Termination::kDeadline;
         stopped = true;
         partial_statistics = true;
         break;
@@ -279,7 +277,6 @@ struct HiddenDataEmSummary {
       ++sum.iterations;
       if (cut) {
         // The M-step's best point so far is kept; the run ends here.
-        sum.termination = Termination::kDeadline;
         stopped = true;
         break;
       }
@@ -309,13 +306,13 @@ struct HiddenDataEmSummary {
       for (std::size_t f = 0; f < features; ++f) w.best[f] = w.current[f];
     }
   }
+  sum.termination = stopped ? Termination::kDeadline : kept_termination;
   if (!have_best) {
     // The deadline passed before one EM iteration: return the first starting point.
     for (std::size_t f = 0; f < features; ++f) weights[f] = w.current[f];
     return Status::kOk;
   }
   for (std::size_t f = 0; f < features; ++f) weights[f] = w.best[f];
-  sum.termination = stopped ? Termination::kDeadline : kept_termination;
   // Leave the kept solution's policy in the workspace.
   IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.maxent.reward));
   return SolveFiniteHorizonSoftValueIteration(mdp, w.maxent.reward, horizon, m_step.discount, w.maxent.soft,

@@ -244,17 +244,13 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
     sum.iterations = it + 1;
   }
   sum.evaluations = sum.iterations;
-  if (stationary) {
-    // Without a deadline: the final policy must be complete, whatever time is left.
-    StochasticMStepOptions final_options = options;
-    final_options.deadline = Deadline{};
-    IRL_RETURN_IF_ERROR(
-        detail::RefreshSgdPolicy(mdp, weights, horizon, final_options, false, maxent, &sum.policy_sweeps));
-    detail::CopyStationaryPolicy(rows, horizon, maxent);
-    return Status::kOk;
-  }
-  sum.policy_sweeps += horizon;
-  return detail::RefreshPolicy(mdp, weights, horizon, maxent);
+  // The final weights' policy, without a deadline: it must be complete, whatever time is left.
+  StochasticMStepOptions final_options = options;
+  final_options.deadline = Deadline{};
+  IRL_RETURN_IF_ERROR(
+      detail::RefreshSgdPolicy(mdp, weights, horizon, final_options, false, maxent, &sum.policy_sweeps));
+  if (stationary) detail::CopyStationaryPolicy(rows, horizon, maxent);
+  return Status::kOk;
 }
 
 }  // namespace irl
