@@ -1093,7 +1093,6 @@ SolverAgreementOutcome RunSolverAgreementTrial(const SolverAgreementTrial& setup
     outcome.bernstein_seconds = clock.Seconds() / repeats;
   }
   if (status != Status::kOk) return fail(status);
-  outcome.exact_iterations = exact_summary.iterations;
   outcome.bernstein_iterations = bernstein_summary.iterations;
   double difference = 0.0, exact_error = 0.0, bernstein_error = 0.0;
   for (std::size_t f = 0; f < truth.size(); ++f) {

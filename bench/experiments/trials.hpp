@@ -349,7 +349,6 @@ struct SolverAgreementOutcome {
   double bernstein_seconds = 0.0;
   double exact_residual = 0.0;        ///< max constraint misfit
   double bernstein_residual = 0.0;
-  int exact_iterations = 0;           ///< BFGS iterations of one solve
   int bernstein_iterations = 0;       ///< Newton iterations of one solve
 };
 

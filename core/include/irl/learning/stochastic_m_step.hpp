@@ -158,7 +158,8 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
   const std::size_t rows = mdp.sizes.rows();
   const auto h = static_cast<std::size_t>(horizon);
   if (horizon < 1 || weights.size() != features || step_marginals.size() < rows * h) return Status::kInvalidArgument;
-  if (horizon > maxent.max_horizon || w.mu.size() < states || w.gradient.size() < features) {
+  if (horizon > maxent.max_horizon || w.mu.size() < states || w.mu_next.size() < states ||
+      w.gradient.size() < features) {
     return Status::kCapacityExceeded;
   }
   OptimizerSummary local;
@@ -180,6 +181,9 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
     return std::span<const double>(maxent.policy).subspan((stationary ? 0 : t) * rows, rows);
   };
   IRL_RETURN_IF_ERROR(detail::RefreshSgdPolicy(mdp, weights, horizon, options, true, maxent, &sum.policy_sweeps));
+  // mu_t and scratch; a push-forward writes the scratch and the two trade places.
+  double* mu = w.mu.data();
+  double* next = w.mu_next.data();
   for (int it = 0; it < options.iterations; ++it) {
     if (options.deadline.Expired()) {
       sum.termination = Termination::kDeadline;
@@ -192,42 +196,44 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
     const std::span<const double> pi = policy_at(t);
     // mu_t for this variant.
     if (options.variant == StochasticMStep::kSgdEmpirical || t == 0) {
-      for (std::size_t s = 0; s < states; ++s) w.mu[s] = empirical_state(t, s);
+      for (std::size_t s = 0; s < states; ++s) mu[s] = empirical_state(t, s);
     } else if (options.variant == StochasticMStep::kSgdApprox) {
-      for (std::size_t s = 0; s < states; ++s) w.mu_next[s] = empirical_state(t - 1, s);
-      detail::PushForward(mdp, policy_at(t - 1), w.mu_next.data(), w.mu.data());
+      for (std::size_t s = 0; s < states; ++s) next[s] = empirical_state(t - 1, s);
+      detail::PushForward(mdp, policy_at(t - 1), next, mu);
       ++sum.visitation_steps;
-    } else if (options.visitation == SgdVisitation::kRecursive) {
-      // kSgd as the dissertation computes it: mu_0 pushed forward t steps through the current
-      // policy, at every update.
-      for (std::size_t s = 0; s < states; ++s) w.mu[s] = empirical_state(0, s);
-      for (std::size_t k = 1; k <= t; ++k) {
-        detail::PushForward(mdp, policy_at(k - 1), w.mu.data(), w.mu_next.data());
-        for (std::size_t s = 0; s < states; ++s) w.mu[s] = w.mu_next[s];
-      }
-      sum.visitation_steps += static_cast<std::int64_t>(t);
     } else {
-      // kSgd: carry the learner's own distribution forward from the previous update.
-      detail::PushForward(mdp, policy_at(t - 1), w.mu.data(), w.mu_next.data());
-      for (std::size_t s = 0; s < states; ++s) w.mu[s] = w.mu_next[s];
-      ++sum.visitation_steps;
+      // kSgd, the learner's own distribution: the previous update's mu_{t-1} pushed one step
+      // (kCarried), or, as the dissertation computes it, mu_0 pushed t steps through the
+      // current policy at every update (kRecursive).
+      std::size_t k = t;
+      if (options.visitation == SgdVisitation::kRecursive) {
+        for (std::size_t s = 0; s < states; ++s) mu[s] = empirical_state(0, s);
+        k = 1;
+      }
+      for (; k <= t; ++k) {
+        detail::PushForward(mdp, policy_at(k - 1), mu, next);
+        double* pushed = next;
+        next = mu;
+        mu = pushed;
+        ++sum.visitation_steps;
+      }
     }
     // The model runs only as many trajectories at step t as the E-step has: scale mu_t to the
     // mass of Pr~(.; t) when the learner's own distribution is used.
     if (options.variant != StochasticMStep::kSgdEmpirical && t > 0) {
       double model_mass = 0.0, data_mass = 0.0;
       for (std::size_t s = 0; s < states; ++s) {
-        model_mass += w.mu[s];
+        model_mass += mu[s];
         data_mass += empirical_state(t, s);
       }
       if (model_mass > 0.0) {
-        for (std::size_t s = 0; s < states; ++s) w.mu[s] *= data_mass / model_mass;
+        for (std::size_t s = 0; s < states; ++s) mu[s] *= data_mass / model_mass;
       }
     }
     for (std::size_t f = 0; f < features; ++f) w.gradient[f] = 0.0;
     for (std::size_t s = 0, row = 0; s < states; ++s) {
       for (std::size_t a = 0; a < actions; ++a, ++row) {
-        const double d = w.mu[s] * pi[row] - step_marginals[t * rows + row];
+        const double d = mu[s] * pi[row] - step_marginals[t * rows + row];
         if (d == 0.0) continue;
         for (std::size_t f = 0; f < features; ++f) w.gradient[f] += d * mdp.features[row * features + f];
       }
