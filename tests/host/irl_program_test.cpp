@@ -278,7 +278,7 @@ TEST_F(IrlProgram, SgdPolicyChoosesTheStochasticMStepsPolicy) {
 TEST_F(IrlProgram, LearnReportsEveryEmIterationOnStandardErrorAndJsonOnStandardOutput) {
   Ok("sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 30 --length 12 --seed 4 "
      "--hidden-states 2,3 --out occluded.csv");
-  for (const std::string m_step : {"aeg", "lbfgs"}) {
+  for (const std::string m_step : {"aeg", "lbfgs", "sgd-approx"}) {
     SCOPED_TRACE(m_step);
     const std::string learn = "learn --mdp ex/mdp.json --demos occluded.csv --algorithm hdem-exact --hidden-states 2,3 "
                               "--restarts 3 --m-step " + m_step;

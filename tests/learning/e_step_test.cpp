@@ -273,6 +273,18 @@ struct ScriptedMStep {
   }
 };
 
+/// Records what EmIterationObserver is told.
+struct ObservedIterations {
+  std::vector<int> restart, iteration;
+  std::vector<double> change;
+  static void Notify(void* context, int restart, int iteration, double change) {
+    auto* self = static_cast<ObservedIterations*>(context);
+    self->restart.push_back(restart);
+    self->iteration.push_back(iteration);
+    self->change.push_back(change);
+  }
+};
+
 TEST(HiddenDataEm, SummarySaysHowTheKeptRestartEnded) {
   auto p = testing::MakeRandomProblem(41);
   const MdpView mdp = p.mdp();
@@ -294,6 +306,8 @@ TEST(HiddenDataEm, SummarySaysHowTheKeptRestartEnded) {
     options.max_iterations = script.calls_per_restart;
     options.weight_tolerance = 0.1;
     options.m_step_hook = MStepHook{&ScriptedMStep::Solve, &script};
+    ObservedIterations seen;
+    options.observer = EmIterationObserver{&ObservedIterations::Notify, &seen};
     std::vector<double> theta(4);
     HiddenDataEmSummary summary;
     ASSERT_EQ(SolveHiddenDataEm(mdp, *demos, options, w, theta, &summary), Status::kOk);
@@ -305,6 +319,21 @@ TEST(HiddenDataEm, SummarySaysHowTheKeptRestartEnded) {
     EXPECT_EQ(summary.termination,
               summary.best_restart == settling ? Termination::kConverged : Termination::kIterationLimit);
     kept_the_unsettled += summary.best_restart != settling ? 1 : 0;
+    // The observer hears every iteration: the settling restart's one (no change) and the other's
+    // three, whose weights move by 0.5 from the second on.
+    const std::vector<int> restarts = settling == 0 ? std::vector<int>{0, 1, 1, 1} : std::vector<int>{0, 0, 0, 1};
+    const std::vector<int> iterations = settling == 0 ? std::vector<int>{1, 1, 2, 3} : std::vector<int>{1, 2, 3, 1};
+    EXPECT_EQ(seen.restart, restarts);
+    EXPECT_EQ(seen.iteration, iterations);
+    ASSERT_EQ(seen.change.size(), 4u);
+    for (std::size_t i = 0; i < 4; ++i) {
+      const bool settles = seen.restart[i] == settling;
+      if (settles) {
+        EXPECT_EQ(seen.change[i], 0.0) << i;
+      } else if (seen.iteration[i] > 1) {
+        EXPECT_EQ(seen.change[i], 0.5) << i;
+      }
+    }
     std::printf("restart %d settles: kept restart %d\n", settling, summary.best_restart);
   }
   // The case the summary used to get wrong (it said kConverged whenever any restart had

@@ -375,16 +375,6 @@ void AnnounceLargeFile(const Progress& progress, const std::string& path) {
   }
 }
 
-/// Whether no step of the set has a hidden state or action.
-bool HasCompleteData(const TrajectoryStorage& set) {
-  for (std::int32_t i = 0; i < set.size(); ++i) {
-    for (const Step& x : set.Trajectory(i)) {
-      if (!x.state_observed() || !x.action_observed()) return false;
-    }
-  }
-  return true;
-}
-
 /// The longest trajectory of a set.
 int LongestTrajectory(const TrajectoryStorage& set) {
   int longest = 0;
@@ -418,60 +408,21 @@ struct Learned {
   int iterations = 0;
 };
 
-/// Hidden Data EM's M-step wrapped to report each EM iteration: the restart (a new restart is
-/// an M-step that does not start from the previous M-step's answer, since within a restart EM
-/// warm-starts every M-step from the last one), the iteration in it and the largest weight
-/// change, which EM compares with its tolerance. The M-step itself is `inner` (the host's
-/// L-BFGS) or, when that is unset, the core's SolveMaxEnt, as EM's own default M-step.
-class EmReporter {
- public:
-  EmReporter(Progress* progress, MStepHook inner, int restarts, std::size_t features)
-      : progress_(progress), inner_(inner), restarts_(restarts), start_(features), last_(features) {}
+/// Reports Hidden Data EM's iterations (EmIterationObserver) as progress lines.
+struct EmReporter {
+  Progress* progress;
+  int restarts;
 
-  [[nodiscard]] MStepHook hook() const {
-    MStepHook hook;
-    hook.solve = &EmReporter::Solve;
-    hook.context = this;
-    return hook;
-  }
-
- private:
-  static Status Solve(const void* context, const MdpView& mdp, const DemonstrationStatistics& stats,
-                      const MaxEntOptions& options, MaxEntWorkspace& workspace, std::span<double> weights) {
-    // The hook's context is const void*, passed through by the core; the reporter is not const.
-    auto* self = const_cast<EmReporter*>(static_cast<const EmReporter*>(context));
-    std::copy(weights.begin(), weights.end(), self->start_.begin());
-    if (!self->have_last_ || !std::equal(weights.begin(), weights.end(), self->last_.begin())) {
-      ++self->restart_;
-      self->iteration_ = 0;
+  static void Notify(void* context, int restart, int iteration, double largest_change) {
+    const auto* self = static_cast<const EmReporter*>(context);
+    if (!self->progress->Due()) return;
+    try {
+      self->progress->Report("restart " + std::to_string(restart + 1) + " of " + std::to_string(self->restarts) +
+                             ", EM iteration " + std::to_string(iteration) + ": largest weight change " +
+                             Short(largest_change));
+    } catch (...) {  // a line that cannot be built is not worth stopping the solve for
     }
-    const Status status = self->inner_.enabled()
-                              ? self->inner_.solve(self->inner_.context, mdp, stats, options, workspace, weights)
-                              : SolveMaxEnt(mdp, stats, options, workspace, weights, nullptr);
-    ++self->iteration_;
-    double moved = 0.0;
-    for (std::size_t f = 0; f < weights.size(); ++f) moved = std::max(moved, std::abs(weights[f] - self->start_[f]));
-    std::copy(weights.begin(), weights.end(), self->last_.begin());
-    self->have_last_ = true;
-    if (self->progress_->Due()) {
-      try {
-        self->progress_->Report("restart " + std::to_string(self->restart_) + " of " + std::to_string(self->restarts_) +
-                                ", EM iteration " + std::to_string(self->iteration_) + ": largest weight change " +
-                                Short(moved));
-      } catch (...) {  // a line that cannot be built is not worth stopping the solve for
-      }
-    }
-    return status;
   }
-
-  Progress* progress_;
-  MStepHook inner_;
-  int restarts_;
-  int restart_ = 0;
-  int iteration_ = 0;
-  bool have_last_ = false;
-  std::vector<double> start_;
-  std::vector<double> last_;
 };
 
 }  // namespace
@@ -645,18 +596,14 @@ void RunLearn(const LearnOptions& options) {
     Expect(workspace.Create(memory.arena(), mdp.sizes, horizon, chain_steps, block), "allocating Hidden Data EM");
     HiddenDataEmSummary summary;
     const host::MaxEntLbfgsOptions m_step_lbfgs;
-    // Report each EM iteration through the M-step hook where the M-step is one that a hook can
-    // run (the SGD M-steps read the E-step's per-step marginals, which a hook is not given).
-    // With complete data and aeg, EM solves MaxEnt once, which the hook would replace by full
-    // EM iterations: that case reports through the deadline's clock alone.
-    const bool hidden_data = !HasCompleteData(set);
-    const MStepHook inner = lbfgs ? host::LbfgsMStepHook(&m_step_lbfgs) : MStepHook{};
-    EmReporter reporter(&progress, inner, em.restarts, features);
-    if (!progress.quiet() && (lbfgs || (hidden_data && m_step == MStepMethod::kAdaptiveExponentiatedGradient))) {
-      em.m_step_hook = reporter.hook();
-      progress.SetHeartbeatFactor(3);
-    } else if (lbfgs) {
-      em.m_step_hook = inner;
+    if (lbfgs) em.m_step_hook = host::LbfgsMStepHook(&m_step_lbfgs);
+    // Each EM iteration is reported. With complete data and the built-in aeg M-step, EM solves
+    // MaxEnt once and has no iterations: that case reports through the deadline's clock alone.
+    EmReporter reporter{&progress, em.restarts};
+    const bool iterates = HasHiddenSteps(set) || lbfgs || m_step != MStepMethod::kAdaptiveExponentiatedGradient;
+    if (!progress.quiet()) {
+      em.observer = EmIterationObserver{&EmReporter::Notify, &reporter};
+      if (iterates) progress.SetHeartbeatFactor(3);
     }
     const Status status = SolveHiddenDataEm(mdp, set, em, workspace, learned.weights, &summary);
     if (status == Status::kCapacityExceeded && em.e_step == EStepMethod::kEnumeration) {

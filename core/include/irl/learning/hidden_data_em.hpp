@@ -60,6 +60,18 @@ struct MStepHook {
   [[nodiscard]] constexpr bool enabled() const { return solve != nullptr; }
 };
 
+/// A caller's function told of every complete EM iteration, for progress reports: the restart
+/// (from 0), the iteration within it (from 1) and the largest weight change, which EM has just
+/// compared with its tolerance. As with MStepHook the core only calls the pointer, so a function
+/// that may throw must catch inside.
+struct EmIterationObserver {
+  using Function = void (*)(void* context, int restart, int iteration, double largest_change);
+  Function notify = nullptr;
+  void* context = nullptr;  ///< passed to `notify` untouched
+
+  [[nodiscard]] constexpr bool enabled() const { return notify != nullptr; }
+};
+
 struct HiddenDataEmOptions {
   EStepMethod e_step = EStepMethod::kForwardBackward;
   int restarts = 1;                 ///< EM runs from different random weights
@@ -77,6 +89,7 @@ struct HiddenDataEmOptions {
   /// When enabled, called for every M-step instead of the one `m_step_method` names (which is
   /// then ignored); unset by default, leaving the built-in M-steps.
   MStepHook m_step_hook{};
+  EmIterationObserver observer{};  ///< unset by default
   /// Sampled E-steps; `gibbs.sampler` is set from `e_step`, and each E-step reseeds the chain
   /// from `gibbs.seed` plus the iteration number.
   GibbsOptions gibbs{};
@@ -171,11 +184,7 @@ struct HiddenDataEmSummary {
   // MaxEnt IRL's (convex, so restarts cannot find another solution), and with the built-in
   // M-step one solve from zero weights is exactly MaxEnt IRL (section 4.3: Eq. 4.4 reduces to
   // Eq. 2.13 when Z is empty).
-  bool complete = true;
-  for (std::int32_t i = 0; i < set.size() && complete; ++i) {
-    for (const Step& x : set.Trajectory(i)) complete = complete && x.state_observed() && x.action_observed();
-  }
-  if (complete && options.m_step_method == MStepMethod::kAdaptiveExponentiatedGradient &&
+  if (!HasHiddenSteps(set) && options.m_step_method == MStepMethod::kAdaptiveExponentiatedGradient &&
       !options.m_step_hook.enabled()) {
     IRL_RETURN_IF_ERROR(ComputeDemonstrationStatistics(mdp, set, HiddenSteps::kRequireComplete, m_step.discount, w.stats));
     for (std::size_t f = 0; f < features; ++f) weights[f] = 0.0;
@@ -285,6 +294,7 @@ struct HiddenDataEmSummary {
         const double d = Abs(w.current[f] - w.previous[f]);
         moved = d > moved ? d : moved;
       }
+      if (options.observer.enabled()) options.observer.notify(options.observer.context, r, it + 1, moved);
       if (moved <= options.weight_tolerance) {
         ended = Termination::kConverged;
         break;

@@ -108,6 +108,16 @@ class FixedTrajectories : public TrajectoryStorage {
   std::int32_t agents_[kMaxTrajectories]{};
 };
 
+/// Whether any step of the set has its state or its action hidden. O(total steps).
+[[nodiscard]] inline bool HasHiddenSteps(const TrajectoryStorage& set) {
+  for (std::int32_t i = 0; i < set.size(); ++i) {
+    for (const Step& x : set.Trajectory(i)) {
+      if (!x.state_observed() || !x.action_observed()) return true;
+    }
+  }
+  return false;
+}
+
 /// Checks every observed index of every trajectory against the MDP: states and actions in range,
 /// observed actions applicable at observed states. Fills `trajectory` and `step` with the first
 /// offending place if given. O(total steps).
