@@ -67,13 +67,22 @@ bool TrialCounts(const ExperimentInfo& info, const Flags& flags, int* trials, st
   return error->empty();
 }
 
+/// A flag naming one of a few choices (`choices` says which, for the message): *value keeps
+/// `fallback` when the flag is absent; false with the reason in *error if it names none.
+template <class E>
+bool ChoiceFlag(const Flags& flags, const char* name, bool (*parse)(const std::string&, E*), const char* choices,
+                E fallback, E* value, std::string* error) {
+  *value = fallback;
+  if (!flags.Has(name)) return true;
+  const std::string text = flags.String(name, "");
+  if (parse(text, value)) return true;
+  if (error->empty()) *error = std::string("--") + name + ": \"" + text + "\" is not one of " + choices;
+  return false;
+}
+
 /// --irl-star-start zero|random.
 bool IrlStarStartFlag(const Flags& flags, IrlStarStart fallback, IrlStarStart* start, std::string* error) {
-  *start = fallback;
-  if (!flags.Has("irl-star-start")) return true;
-  if (ParseIrlStarStart(flags.String("irl-star-start", ""), start)) return true;
-  if (error->empty()) *error = "--irl-star-start must be zero or random";
-  return false;
+  return ChoiceFlag(flags, "irl-star-start", ParseIrlStarStart, "zero, random", fallback, start, error);
 }
 
 /// Trials ordered trial by trial, so that a sweep cut short has every point at similar counts.
@@ -290,14 +299,10 @@ bool MakeMStepSweep(const ExperimentInfo& info, const Flags& flags, bool timing,
   base.em_iterations = static_cast<int>(flags.Int("em-iterations", timing ? 3 : 30, 1, 1000, error));
   base.weight_tolerance = timing ? 0.0 : base.weight_tolerance;
   base.sgd_iterations = static_cast<int>(flags.Int("sgd-iterations", base.sgd_iterations, 1, 100000000, error));
-  const std::string policy = flags.String("sgd-policy", SgdPolicyName(base.sgd_policy));
-  if (!ParseSgdPolicy(policy, &base.sgd_policy)) {
-    if (error->empty()) *error = "--sgd-policy: \"" + policy + "\" is neither stationary nor time_indexed";
-    return false;
-  }
-  const std::string visitation = flags.String("sgd-visitation", SgdVisitationName(base.sgd_visitation));
-  if (!ParseSgdVisitation(visitation, &base.sgd_visitation)) {
-    if (error->empty()) *error = "--sgd-visitation: \"" + visitation + "\" is neither recursive nor carried";
+  if (!ChoiceFlag(flags, "sgd-policy", ParseSgdPolicy, "time_indexed, stationary", base.sgd_policy,
+                  &base.sgd_policy, error) ||
+      !ChoiceFlag(flags, "sgd-visitation", ParseSgdVisitation, "recursive, carried", base.sgd_visitation,
+                  &base.sgd_visitation, error)) {
     return false;
   }
   std::vector<MStepMethod> methods;

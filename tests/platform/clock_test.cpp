@@ -28,5 +28,28 @@ TEST(Deadline, ExpiresAfterItsTimeAndNeverWithoutAClock) {
   EXPECT_FALSE(DeadlineAfterSeconds(1e300).bounded());
 }
 
+/// A clock that counts its readings.
+std::uint64_t CountingNow(const void* context) {
+  auto* reads = const_cast<int*>(static_cast<const int*>(context));
+  return static_cast<std::uint64_t>(++*reads);
+}
+
+TEST(Deadline, OneWatchingItsClockReadsItAtEveryCheckAndNeverExpires) {
+  int reads = 0;
+  const Deadline watching = Deadline::Watching(Clock{&CountingNow, &reads});
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(watching.Expired());
+  EXPECT_EQ(reads, 5);
+  EXPECT_FALSE(watching.bounded());
+  EXPECT_TRUE(watching.watched());
+  // Without a limit and not watching, the clock is never read.
+  reads = 0;
+  const Deadline never = Deadline::AfterSeconds(Clock{&CountingNow, &reads}, 1e300);
+  EXPECT_EQ(reads, 1);  // the reading that set the limit
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(never.Expired());
+  EXPECT_EQ(reads, 1);
+  EXPECT_FALSE(never.watched());
+  EXPECT_FALSE(Deadline().watched());
+}
+
 }  // namespace
 }  // namespace irl::platform

@@ -75,9 +75,7 @@ class Progress {
   [[nodiscard]] Deadline Watch(double max_seconds) {
     if (quiet_) return max_seconds > 0.0 ? platform::DeadlineAfterSeconds(max_seconds) : Deadline{};
     const Clock clock{&Progress::Tick, this};
-    // A deadline without a limit never reads its clock, so "no limit" is a limit far away.
-    constexpr std::uint64_t kCentury = 100ULL * 365 * 24 * 3600 * 1'000'000'000ULL;
-    return max_seconds > 0.0 ? Deadline::AfterSeconds(clock, max_seconds) : Deadline::After(clock, kCentury);
+    return max_seconds > 0.0 ? Deadline::AfterSeconds(clock, max_seconds) : Deadline::Watching(clock);
   }
 
  private:

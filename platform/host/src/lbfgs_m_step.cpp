@@ -119,7 +119,7 @@ Status RunCeres(const MdpView& mdp, const DemonstrationStatistics& stats, const 
   solver.logging_type = ceres::SILENT;
   solver.minimizer_progress_to_stdout = false;
   DeadlineCallback deadline(options.deadline);
-  if (options.deadline.bounded()) solver.callbacks.push_back(&deadline);
+  if (options.deadline.watched()) solver.callbacks.push_back(&deadline);
   std::string invalid;
   if (!solver.IsValid(&invalid)) return Status::kInvalidOptions;
 

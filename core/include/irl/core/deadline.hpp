@@ -41,19 +41,37 @@ class Deadline {
     return After(clock, static_cast<std::uint64_t>(seconds * 1.0e9));
   }
 
+  /// Never expires, but reads `clock` at every check: for a clock that does something when it is
+  /// read, such as a progress line during a solve that has no time limit.
+  static Deadline Watching(const Clock& clock) {
+    Deadline d;
+    d.clock_ = clock;
+    d.watching_ = true;
+    return d;
+  }
+
   /// True once the clock has reached the limit. A deadline without a clock never expires.
   [[nodiscard]] bool Expired() const {
-    return clock_.valid() && limit_ != UINT64_MAX && clock_.NowNanoseconds() >= limit_;
+    if (!clock_.valid()) return false;
+    if (limit_ == UINT64_MAX) {
+      if (watching_) (void)clock_.NowNanoseconds();
+      return false;
+    }
+    return clock_.NowNanoseconds() >= limit_;
   }
 
   /// Whether this deadline can ever expire.
   [[nodiscard]] bool bounded() const { return clock_.valid() && limit_ != UINT64_MAX; }
+
+  /// Whether Expired() reads the clock (bounded, or made by Watching).
+  [[nodiscard]] bool watched() const { return clock_.valid() && (watching_ || limit_ != UINT64_MAX); }
 
   [[nodiscard]] const Clock& clock() const { return clock_; }
 
  private:
   Clock clock_{};
   std::uint64_t limit_ = UINT64_MAX;
+  bool watching_ = false;
 };
 
 }  // namespace irl
