@@ -296,50 +296,6 @@ void RunEvaluate(const EvaluateOptions& options) {
   Emit("{\"ile\": " + Number(metrics.ile) + ", \"lba\": " + Number(metrics.lba) + "}\n", options.out);
 }
 
-namespace {
-
-/// The transition features of the example gridworld (irl-transition-features/1): a move north
-/// or south relies on "north_south", one east or west on "east_west"; the intended outcome of a
-/// move is its most likely successor (0.8, or 0.9 in a corner where a side step also stays);
-/// the goal's self-loops always succeed. Positions put row 0 at the top, one metre apart.
-std::string ExampleTransitionFeatures(const MdpView& mdp) {
-  std::string intended;
-  std::string uses;
-  for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
-    for (std::int32_t a = 0; a < mdp.num_actions(); ++a) {
-      if (!mdp.IsApplicable(s, a)) continue;
-      std::int32_t best = mdp.Next(s, a, 0);
-      double most = -1.0;
-      for (std::int32_t k = 0; k < mdp.SuccessorCount(s, a); ++k) {
-        double p = 0.0;  // duplicate successors (both side steps off the grid) count together
-        for (std::int32_t j = 0; j < mdp.SuccessorCount(s, a); ++j) {
-          if (mdp.Next(s, a, j) == mdp.Next(s, a, k)) p += mdp.Probability(s, a, j);
-        }
-        if (p > most) {
-          most = p;
-          best = mdp.Next(s, a, k);
-        }
-      }
-      const std::string sa = std::to_string(s) + ", " + std::to_string(a);
-      const bool goal = s == host::kExampleGoal;
-      intended += std::string(intended.empty() ? "" : ",\n    ") + "[" + sa + ", " + std::to_string(best) + "]";
-      uses += std::string(uses.empty() ? "" : ",\n    ") + "[" + sa + ", [" + (goal ? "" : a % 2 == 0 ? "0" : "1") +
-              "]]";
-    }
-  }
-  std::string positions;
-  for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
-    const int side = host::kExampleGridSide;
-    positions += std::string(s ? ", " : "") + "[" + std::to_string(s % side) + ", " +
-                 std::to_string(side - 1 - s / side) + "]";
-  }
-  return "{\"format\": \"irl-transition-features/1\", \"features\": [\"north_south\", \"east_west\"],\n"
-         " \"intended\": [\n    " + intended + "],\n \"uses\": [\n    " + uses + "],\n \"positions\": [" + positions +
-         "],\n \"nearby_radius\": 1.0}\n";
-}
-
-}  // namespace
-
 void RunExample(const ExampleOptions& options) {
   namespace fs = std::filesystem;
   const fs::path dir(options.out);
@@ -357,7 +313,7 @@ void RunExample(const ExampleOptions& options) {
   const std::string features_path = (dir / "features.json").string();
   Check(host::WriteMdpFile(mdp_path, mdp->view()));
   Check(host::WriteWeightsFile(weights_path, weights));
-  Check(host::WriteTextFile(features_path, ExampleTransitionFeatures(mdp->view())));
+  Check(host::WriteTextFile(features_path, host::ExampleTransitionFeaturesJson()));
   const Progress progress("example", options.verbosity.quiet, 0.0);
   progress.Summary("wrote " + mdp_path + " (5 x 5 gridworld, 25 states, 4 actions, 3 features), " + weights_path +
                    " and " + features_path);

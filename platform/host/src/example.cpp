@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "irl/core/status.hpp"
@@ -55,6 +56,29 @@ std::unique_ptr<HostMdp> MakeExampleGridworld(std::vector<double>* weights) {
   if (!ok) return nullptr;
   if (weights != nullptr) *weights = {1.0, -1.0, -0.1};
   return mdp;
+}
+
+std::string ExampleTransitionFeaturesJson() {
+  std::string intended;
+  std::string uses;
+  for (int s = 0; s < kStates; ++s) {
+    for (int a = 0; a < kActions; ++a) {
+      const bool goal = s == kExampleGoal;
+      const std::string sa = std::to_string(s) + ", " + std::to_string(a);
+      const std::string separator = intended.empty() ? "" : ",\n    ";
+      intended += separator + "[" + sa + ", " + std::to_string(goal ? s : Move(s, a)) + "]";
+      // Directions 0 and 2 are north and south, 1 and 3 east and west.
+      uses += separator + "[" + sa + ", [" + (goal ? "" : a % 2 == 0 ? "0" : "1") + "]]";
+    }
+  }
+  std::string positions;
+  for (int s = 0; s < kStates; ++s) {
+    positions += std::string(s ? ", " : "") + "[" + std::to_string(s % kSide) + ", " +
+                 std::to_string(kSide - 1 - s / kSide) + "]";
+  }
+  return "{\"format\": \"irl-transition-features/1\", \"features\": [\"north_south\", \"east_west\"],\n"
+         " \"intended\": [\n    " + intended + "],\n \"uses\": [\n    " + uses + "],\n \"positions\": [" + positions +
+         "],\n \"nearby_radius\": 1.0}\n";
 }
 
 }  // namespace irl::host

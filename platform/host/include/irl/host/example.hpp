@@ -11,6 +11,7 @@
 /// True weights (1, -1, -0.1), discount 0.9, start uniform over the bottom row (cells 20-24).
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "irl/host/host_mdp.hpp"
@@ -26,5 +27,11 @@ inline constexpr int kExampleGoal = 4;
 /// null). The result passes irl::ValidateMdp; nullptr would mean the core refused a transition
 /// or feature of this fixed model, which its tests rule out.
 [[nodiscard]] std::unique_ptr<HostMdp> MakeExampleGridworld(std::vector<double>* weights);
+
+/// The example's transition features as an irl-transition-features/1 file: a move north or
+/// south relies on "north_south", one east or west on "east_west", and its intended outcome is
+/// the cell it moves to; the goal's self-loops use no feature. Positions put row 0 at the top,
+/// one metre apart.
+[[nodiscard]] std::string ExampleTransitionFeaturesJson();
 
 }  // namespace irl::host
