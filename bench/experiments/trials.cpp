@@ -309,7 +309,7 @@ MStepOutcome MStepTrialOn(const MStepTrial& setup, std::uint64_t seed) {
     const Stopwatch m_clock;
     const ThreadCpuStopwatch m_cpu;
     OptimizerSummary m_summary;
-    status = SolveStochasticMStep(mdp, marginals, length, sgd, workspace.maxent, workspace.stochastic, again,
+    status = SolveStochasticMStep(mdp, marginals, workspace.stats.entries(), length, sgd, workspace.maxent, workspace.stochastic, again,
                                   &m_summary);
     outcome.m_step_seconds = m_clock.Seconds();
     outcome.m_step_cpu_seconds = m_cpu.Seconds();

@@ -244,7 +244,7 @@ void BM_StochasticMStep(benchmark::State& state) {
   irl::OptimizerSummary summary;
   for (auto _ : state) {
     std::vector<double> theta(4, 0.0);
-    if (irl::SolveStochasticMStep(mdp, marginals, length, m, mw, sw, theta, &summary) != irl::Status::kOk) {
+    if (irl::SolveStochasticMStep(mdp, marginals, stats.entries(), length, m, mw, sw, theta, &summary) != irl::Status::kOk) {
       state.SkipWithError("M-step");
       break;
     }

@@ -4,7 +4,7 @@ irl_add_test(NAME core_math_test SOURCES math_test.cpp random_test.cpp LIBS irl_
 irl_add_test(NAME core_mdp_test SOURCES mdp_test.cpp trajectory_test.cpp LIBS irl_core)
 irl_add_test(NAME core_solvers_test
   SOURCES value_iteration_test.cpp soft_value_iteration_test.cpp policy_evaluation_test.cpp
-          visitation_test.cpp metrics_test.cpp
+          visitation_test.cpp metrics_test.cpp terminal_test.cpp
   LIBS irl_core irl_platform)
 
 # Runs every core algorithm with malloc and operator new trapped: the count must stay zero.

@@ -98,6 +98,50 @@ TEST(MdpReader, AcceptsADiscountOfOne) {
   EXPECT_EQ((*result)->view().discount, 1.0);
 }
 
+/// kGood with state 2 ending the episode (its self-loop removed) and `list` as "terminal".
+std::string WithTerminal(const std::string& list) {
+  std::string text = Edit(", [2, 0, 2, 1.0]]", "]");
+  const std::size_t end = text.rfind('}');
+  return text.replace(end, 1, ", \"terminal\": " + list + "}");
+}
+
+TEST(MdpReader, ReadsTerminalStates) {
+  const auto result = ParseMdp(WithTerminal("[2]"), "mdp.json");
+  ASSERT_TRUE(result.ok()) << result.error().Message();
+  const MdpView mdp = (*result)->view();
+  EXPECT_TRUE(mdp.IsTerminal(2));
+  EXPECT_FALSE(mdp.IsTerminal(0));
+  EXPECT_FALSE(mdp.IsTerminal(1));
+  EXPECT_TRUE(mdp.IsApplicable(2, 1));  // every action is applicable in a terminal state
+  EXPECT_FALSE(mdp.IsApplicable(1, 1));
+  EXPECT_EQ(mdp.Transition(2, 0, 2), 0.0);
+  EXPECT_EQ(mdp.Feature(2, 0, 1), -2.5);
+  EXPECT_EQ(mdp.max_successors(), 2);
+}
+
+TEST(MdpRoundTrip, KeepsTerminalStates) {
+  const auto first = ParseMdp(WithTerminal("[2]"), "mdp.json");
+  ASSERT_TRUE(first.ok()) << first.error().Message();
+  const std::string text = FormatMdp((*first)->view());
+  EXPECT_NE(text.find("\"terminal\": [2]"), std::string::npos) << text;
+  EXPECT_EQ(text.find("[2, 0, 2, 0]"), std::string::npos) << text;  // no exit rows written
+  const auto second = ParseMdp(text, "again.json");
+  ASSERT_TRUE(second.ok()) << second.error().Message();
+  ExpectSameMdp((*first)->view(), (*second)->view());
+  EXPECT_TRUE((*second)->view().IsTerminal(2));
+}
+
+TEST(MdpReader, NamesTheRowsOfATerminalStateThatHasTransitions) {
+  ExpectError(ParseMdp(WithTerminal("[0]"), "mdp.json"),
+              "mdp.json: terminal[0]: state 0 is terminal, so no transition follows it, but 3 rows start with "
+              "it: transitions[0], transitions[1], transitions[2]");
+  ExpectError(ParseMdp(WithTerminal("[2, 3]"), "mdp.json"),
+              "mdp.json: terminal[1]: state 3 is out of range; there are 3 states (0 to 2)");
+  ExpectError(ParseMdp(WithTerminal("[2, 2]"), "mdp.json"),
+              "mdp.json: terminal[1]: state 2 is already listed at terminal[0]");
+  ExpectError(ParseMdp(WithTerminal("2"), "mdp.json"), "mdp.json: terminal: must be an array, found 2");
+}
+
 TEST(MdpRoundTrip, WriteThenReadGivesTheSameRandomMdps) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -250,7 +294,7 @@ std::vector<MalformedCase> MalformedMdps() {
        "mdp.json: missing required key \"format\" (expected \"irl-mdp/1\")"},
       {"UnknownKey", Edit("\"initial\"", "\"intial\""),
        "mdp.json: intial: unknown key (an irl-mdp/1 file has format, states, actions, discount, features, "
-       "transitions, feature_map and initial)"},
+       "transitions, feature_map, initial and terminal)"},
       {"RepeatedKey", Edit("\"actions\": 2,", "\"actions\": 2, \"actions\": 2,"),
        "mdp.json: actions: key appears more than once in the same object"},
       {"MissingStates", Edit("\"states\": 3, ", ""), "mdp.json: missing required key \"states\""},
@@ -312,7 +356,7 @@ std::vector<MalformedCase> MalformedMdps() {
        "mdp.json: transitions[1]: the probabilities of state 0, action 1 sum to 1.00001, not 1 (tolerance 1e-6)"},
       {"StateWithNoApplicableAction", Edit(", [1, 0, 2, 1.0]", ""),
        "mdp.json: transitions: state 1 has no applicable action (no row starts with it; an absorbing state "
-       "needs a row to itself)"},
+       "needs a row to itself, and a state that ends the episode is listed in terminal)"},
       {"StateActionWithMoreThan255Successors", TooManySuccessors(),
        "mdp.json: transitions[299]: state 0, action 0 has 256 distinct next states; at most 255 are supported"},
       {"MissingFeatureMap", Edit(" \"feature_map\": [[0, 0, 0, 1.0], [2, 0, 1, -2.5]],\n", ""),

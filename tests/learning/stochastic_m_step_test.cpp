@@ -31,6 +31,7 @@ struct CompleteData {
   testing::RandomProblem problem;
   std::vector<std::int32_t> expert;
   std::vector<double> marginals;
+  std::vector<double> entry;  ///< DemonstrationStatistics::entry of the same E-step
 };
 CompleteData MakeCompleteData(std::uint64_t seed, int count) {
   CompleteData d;
@@ -51,6 +52,7 @@ CompleteData MakeCompleteData(std::uint64_t seed, int count) {
   out.stats = &stats;
   out.step_marginals = d.marginals;
   if (ExpectationByForwardBackward(mdp, *demos, model, ew, out) != Status::kOk) d.marginals.clear();
+  d.entry.assign(stats.entries().begin(), stats.entries().end());
   return d;
 }
 
@@ -62,7 +64,7 @@ std::vector<double> RunMStep(const CompleteData& data, const StochasticMStepOpti
   StochasticMStepWorkspace sw;
   std::vector<double> theta(4, 0.0);
   if (mw.Create(buffer.arena, mdp.sizes, 10) != Status::kOk || sw.Create(buffer.arena, mdp.sizes) != Status::kOk ||
-      SolveStochasticMStep(mdp, data.marginals, 10, options, mw, sw, theta, summary) != Status::kOk) {
+      SolveStochasticMStep(mdp, data.marginals, data.entry, 10, options, mw, sw, theta, summary) != Status::kOk) {
     return {};
   }
   return theta;
@@ -116,7 +118,7 @@ TEST(StochasticMStep, StationaryPolicyNeedsADiscountBelowOne) {
   ASSERT_EQ(mw.Create(buffer.arena, mdp.sizes, 10), Status::kOk);
   ASSERT_EQ(sw.Create(buffer.arena, mdp.sizes), Status::kOk);
   std::vector<double> theta(4, 0.0);
-  EXPECT_EQ(SolveStochasticMStep(mdp, data.marginals, 10, options, mw, sw, theta, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(SolveStochasticMStep(mdp, data.marginals, data.entry, 10, options, mw, sw, theta, nullptr), Status::kInvalidArgument);
 }
 
 TEST_P(StochasticMSteps, RecoverTheExpertsBehaviourFromCompleteData) {
@@ -153,7 +155,7 @@ TEST_P(StochasticMSteps, RecoverTheExpertsBehaviourFromCompleteData) {
     options.iterations = 3000;
     std::vector<double> theta(4, 0.0);
     OptimizerSummary summary;
-    ASSERT_EQ(SolveStochasticMStep(mdp, marginals, 10, options, mw, sw, theta, &summary), Status::kOk);
+    ASSERT_EQ(SolveStochasticMStep(mdp, marginals, stats.entries(), 10, options, mw, sw, theta, &summary), Status::kOk);
     EXPECT_EQ(summary.iterations, 3000);
     // Score: the learned reward's optimal policy agrees with the expert's.
     ArenaBuffer vb(ValueIterationWorkspace::Bytes(6));
@@ -214,7 +216,7 @@ TEST(StochasticMStep, RefreshesItsPolicyOnTheScheduleItIsGiven) {
     options.policy_refresh = c.refresh;
     std::vector<double> theta(4, 0.0);
     OptimizerSummary summary;
-    ASSERT_EQ(SolveStochasticMStep(mdp, data.marginals, c.horizon, options, mw, sw, theta, &summary), Status::kOk);
+    ASSERT_EQ(SolveStochasticMStep(mdp, data.marginals, data.entry, c.horizon, options, mw, sw, theta, &summary), Status::kOk);
     EXPECT_EQ(summary.iterations, 100);
     EXPECT_EQ(summary.policy_sweeps, c.sweeps);
   }

@@ -642,7 +642,7 @@ TEST(Deadline, StochasticMStepKeepsTheLastCompleteUpdate) {
     options.deadline = clock.After(26);
     std::vector<double> theta(4, 0.0);
     OptimizerSummary summary;
-    ASSERT_EQ(SolveStochasticMStep(mdp, marginals, kLength, options, s.em.maxent, s.em.stochastic, theta, &summary),
+    ASSERT_EQ(SolveStochasticMStep(mdp, marginals, s.stats.entries(), kLength, options, s.em.maxent, s.em.stochastic, theta, &summary),
               Status::kOk);
     EXPECT_EQ(summary.termination, Termination::kDeadline);
     EXPECT_EQ(summary.iterations, 25);  // one reading per update
@@ -653,7 +653,7 @@ TEST(Deadline, StochasticMStepKeepsTheLastCompleteUpdate) {
     fixed.deadline = Deadline{};
     fixed.iterations = summary.iterations;
     std::vector<double> rerun(4, 0.0);
-    ASSERT_EQ(SolveStochasticMStep(mdp, marginals, kLength, fixed, s.em.maxent, s.em.stochastic, rerun, nullptr),
+    ASSERT_EQ(SolveStochasticMStep(mdp, marginals, s.stats.entries(), kLength, fixed, s.em.maxent, s.em.stochastic, rerun, nullptr),
               Status::kOk);
     ExpectIdentical(theta, rerun);
     ExpectIdentical<double>(policy, s.em.maxent.Policy(mdp, kLength));

@@ -404,7 +404,7 @@ TEST_P(StressedLearners, StochasticMStepsClampHugeStartingWeights) {
     options.iterations = 300;
     std::vector<double> theta = {kHugeWeight, -kHugeWeight, kHugeWeight, -kHugeWeight};
     OptimizerSummary summary;
-    ASSERT_EQ(SolveStochasticMStep(mdp, marginals, kLength, options, l.em.maxent, l.em.stochastic, theta, &summary),
+    ASSERT_EQ(SolveStochasticMStep(mdp, marginals, l.stats.entries(), kLength, options, l.em.maxent, l.em.stochastic, theta, &summary),
               Status::kOk);
     EXPECT_EQ(FirstNonFinite(theta), -1);
     for (const double x : theta) EXPECT_LE(std::abs(x), options.max_magnitude);

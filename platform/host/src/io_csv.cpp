@@ -245,6 +245,11 @@ Result<void> CheckDemonstrationsOrError(const Demonstrations& demonstrations, st
                  "action " + std::to_string(x.action) + " is not applicable in state " +
                      std::to_string(x.state) + " of " + model};
   }
+  if (status == Status::kAfterTerminal) {
+    return Error{std::string(name), where,
+                 "state " + std::to_string(x.state) + " is terminal in " + model +
+                     ", so the episode ends there, but the trajectory goes on"};
+  }
   return Error{std::string(name), where, StatusMessage(status)};
 }
 

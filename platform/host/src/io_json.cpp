@@ -327,8 +327,9 @@ bool SumsToOne(double sum) { return std::fabs(sum - 1.0) <= kRowSumTolerance; }
 // ---- MDP -----------------------------------------------------------------------------------------
 
 constexpr std::string_view kMdpFormat = "irl-mdp/1";
-constexpr std::array<std::string_view, 8> kMdpKeys = {
-    "format", "states", "actions", "discount", "features", "transitions", "feature_map", "initial"};
+constexpr std::array<std::string_view, 9> kMdpKeys = {"format",      "states",      "actions",
+                                                      "discount",    "features",    "transitions",
+                                                      "feature_map", "initial",     "terminal"};
 
 struct TransitionRow {
   std::int32_t state;
@@ -360,7 +361,7 @@ std::unique_ptr<HostMdp> ParseMdpOrThrow(std::string_view text, std::string_view
     if (std::find(kMdpKeys.begin(), kMdpKeys.end(), it.key()) == kMdpKeys.end()) {
       Fail(name, KeyText(it.key()),
            "unknown key (an irl-mdp/1 file has format, states, actions, discount, features, "
-           "transitions, feature_map and initial)");
+           "transitions, feature_map, initial and terminal)");
     }
   }
 
@@ -394,6 +395,24 @@ std::unique_ptr<HostMdp> ParseMdpOrThrow(std::string_view text, std::string_view
     Fail(name, "discount", "discount " + FormatNumber(discount) + " is not in [0, 1]");
   }
 
+  // Terminal states: distinct indices; such a state has no transition rows.
+  std::vector<std::int32_t> terminal;
+  std::vector<std::size_t> terminal_entry(static_cast<std::size_t>(states), SIZE_MAX);
+  const auto terminal_it = root.find("terminal");
+  if (terminal_it != root.end()) {
+    const Json& list = RequireArray(*terminal_it, name, "terminal");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string path = At("terminal", i);
+      const std::int32_t s = GetIndex(list[i], name, path, "state", states, "states");
+      std::size_t& entry = terminal_entry[static_cast<std::size_t>(s)];
+      if (entry != SIZE_MAX) {
+        Fail(name, path, "state " + std::to_string(s) + " is already listed at " + At("terminal", entry));
+      }
+      entry = i;
+      terminal.push_back(s);
+    }
+  }
+
   // Transitions: each row checked on its own, then the rows of each (state, action) together.
   const Json& transitions = RequireArray(RequireKey(root, "transitions", name), name, "transitions");
   std::vector<TransitionRow> table;
@@ -409,6 +428,21 @@ std::unique_ptr<HostMdp> ParseMdpOrThrow(std::string_view text, std::string_view
                                   GetIndex(row[2], name, At(path, 2), "next state", states, "states"),
                                   GetProbability(row[3], name, At(path, 3))});
   }
+  for (const std::int32_t s : terminal) {
+    std::string rows_of_s;
+    int listed = 0;
+    for (std::size_t i = 0; i < table.size(); ++i) {
+      if (table[i].state != s) continue;
+      if (listed < 5) rows_of_s += (listed > 0 ? ", " : "") + At("transitions", i);
+      ++listed;
+    }
+    if (listed > 0) {
+      Fail(name, At("terminal", terminal_entry[static_cast<std::size_t>(s)]),
+           "state " + std::to_string(s) + " is terminal, so no transition follows it, but " +
+               std::to_string(listed) + (listed == 1 ? " row starts" : " rows start") + " with it: " + rows_of_s +
+               (listed > 5 ? ", ..." : ""));
+    }
+  }
   std::vector<std::size_t> order(table.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   const auto row_of = [actions](const TransitionRow& r) {
@@ -417,8 +451,9 @@ std::unique_ptr<HostMdp> ParseMdpOrThrow(std::string_view text, std::string_view
   std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
     return row_of(table[x]) < row_of(table[y]);
   });
-  std::int64_t successors = 0;
+  std::int64_t successors = terminal.empty() ? 0 : 1;  // a terminal state's rows hold one exit slot
   std::vector<bool> applicable(static_cast<std::size_t>(states), false);
+  for (const std::int32_t s : terminal) applicable[static_cast<std::size_t>(s)] = true;
   std::vector<std::int32_t> nexts;
   for (std::size_t begin = 0; begin < order.size();) {
     const TransitionRow& first = table[order[begin]];
@@ -448,7 +483,8 @@ std::unique_ptr<HostMdp> ParseMdpOrThrow(std::string_view text, std::string_view
     if (!applicable[static_cast<std::size_t>(s)]) {
       Fail(name, "transitions", "state " + std::to_string(s) +
                                     " has no applicable action (no row starts with it; an absorbing "
-                                    "state needs a row to itself)");
+                                    "state needs a row to itself, and a state that ends the episode "
+                                    "is listed in terminal)");
     }
   }
   if (rows * successors > max_entries) {
@@ -507,6 +543,10 @@ std::unique_ptr<HostMdp> ParseMdpOrThrow(std::string_view text, std::string_view
     const TransitionRow& r = table[i];
     const Status status = mdp->AddTransition(r.state, r.action, r.next, r.probability);
     if (status != Status::kOk) Fail(name, At("transitions", i), StatusMessage(status));
+  }
+  for (std::size_t i = 0; i < terminal.size(); ++i) {
+    const Status status = mdp->SetTerminal(terminal[i]);
+    if (status != Status::kOk) Fail(name, At("terminal", i), StatusMessage(status));
   }
   for (std::size_t i = 0; i < feature_rows.size(); ++i) {
     const FeatureRow& f = feature_rows[i];
@@ -683,10 +723,13 @@ std::string FormatMdp(const MdpView& mdp) {
   const MdpSizes& z = mdp.sizes;
   std::vector<std::string> transitions;
   std::vector<std::string> features;
+  std::string terminal;
   for (std::int32_t s = 0; s < z.states; ++s) {
+    const bool ends = mdp.IsTerminal(s);
+    if (ends) terminal += (terminal.empty() ? "" : ", ") + Integer(s);
     for (std::int32_t a = 0; a < z.actions; ++a) {
       const std::string prefix = "[" + Integer(s) + ", " + Integer(a) + ", ";
-      for (int k = 0; k < mdp.SuccessorCount(s, a); ++k) {
+      for (int k = 0; k < (ends ? 0 : mdp.SuccessorCount(s, a)); ++k) {
         transitions.push_back(prefix + Integer(mdp.Next(s, a, k)) + ", " +
                               FormatNumber(mdp.Probability(s, a, k)) + "]");
       }
@@ -704,7 +747,8 @@ std::string FormatMdp(const MdpView& mdp) {
   text += "  \"features\": " + Integer(z.features) + ",\n";
   text += "  \"transitions\": " + RowBlock(transitions) + ",\n";
   text += "  \"feature_map\": " + RowBlock(features) + ",\n";
-  text += "  \"initial\": " + NumberList(mdp.initial) + "\n";
+  text += "  \"initial\": " + NumberList(mdp.initial) + (terminal.empty() ? "\n" : ",\n");
+  if (!terminal.empty()) text += "  \"terminal\": [" + terminal + "]\n";
   text += "}\n";
   return text;
 }

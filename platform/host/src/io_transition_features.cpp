@@ -60,8 +60,9 @@ std::size_t StateActionRow(const Json& entry, std::string_view name, const std::
                            std::string_view list) {
   const std::int32_t s = JsonIndex(entry[0], name, At(path, 0), "state", mdp.num_states(), "states");
   const std::int32_t a = JsonIndex(entry[1], name, At(path, 1), "action", mdp.num_actions(), "actions");
-  if (!mdp.IsApplicable(s, a)) {
-    Fail(name, path, StateAction(s, a) + " is not applicable in " + std::string(mdp_name) + " (it has no transitions)");
+  if (!mdp.HasTransitions(s, a)) {
+    Fail(name, path, StateAction(s, a) + (mdp.IsTerminal(s) ? " is in a terminal state of " : " is not applicable in ") +
+                         std::string(mdp_name) + " (it has no transitions)");
   }
   const std::size_t row = mdp.Row(s, a);
   if (first_entry[row] >= 0) {
@@ -157,7 +158,7 @@ TransitionFeatureFile ParseOrThrow(std::string_view text, std::string_view name,
 
   for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
     for (std::int32_t a = 0; a < mdp.num_actions(); ++a) {
-      if (!mdp.IsApplicable(s, a)) continue;
+      if (!mdp.HasTransitions(s, a)) continue;
       const std::size_t row = mdp.Row(s, a);
       if (intended_at[row] < 0) {
         Fail(name, "intended", StateAction(s, a) + " is applicable in " + std::string(mdp_name) +

@@ -24,7 +24,7 @@ struct DualState {
   const DemonstrationStatistics* stats = nullptr;
   MaxEntWorkspace* workspace = nullptr;
   double discount = 1.0;
-  double scale = 1.0;
+  double l2 = 0.0;
   std::vector<double> best;
   double best_value = 0.0;
   double best_gradient_norm = 0.0;
@@ -34,7 +34,8 @@ struct DualState {
   Status failure = Status::kOk;  ///< the first evaluation status other than kOk
 };
 
-/// The scaled dual L(theta) / W and its gradient, as SolveMaxEnt gives them to MinimizeAeg.
+/// The objective of SolveMaxEnt (EvaluateMaxEntObjective: L(theta) / W + (l2 / 2) |theta|^2) and
+/// its gradient, as SolveMaxEnt gives them to MinimizeAeg.
 /// An evaluation that fails (weights so large that the soft values overflow) reports false, and
 /// Ceres' line search then shortens its step.
 class ScaledMaxEntDual final : public ceres::FirstOrderFunction {
@@ -49,13 +50,9 @@ class ScaledMaxEntDual final : public ceres::FirstOrderFunction {
     ++s.evaluations;
     if (gradient != nullptr) ++s.gradient_evaluations;
     double value = 0.0;
-    Status status = EvaluateMaxEntDual(*s.mdp, *s.stats, s.discount, x, *s.workspace, &value, g);
-    value *= s.scale;
+    Status status = EvaluateMaxEntObjective(*s.mdp, *s.stats, s.discount, s.l2, x, *s.workspace, &value, g);
     double norm = 0.0;
-    for (double& component : g) {
-      component *= s.scale;
-      norm = std::fabs(component) > norm ? std::fabs(component) : norm;
-    }
+    for (const double component : g) norm = std::fabs(component) > norm ? std::fabs(component) : norm;
     if (status == Status::kOk && !(std::isfinite(value) && std::isfinite(norm))) status = Status::kNumericalFailure;
     if (status != Status::kOk) {
       if (s.failure == Status::kOk) s.failure = status;
@@ -104,7 +101,7 @@ Status RunCeres(const MdpView& mdp, const DemonstrationStatistics& stats, const 
   state.stats = &stats;
   state.workspace = &workspace;
   state.discount = options.discount;
-  state.scale = 1.0 / TotalStepWeight(stats);
+  state.l2 = options.l2;
   state.best.assign(weights.begin(), weights.end());
 
   ceres::GradientProblemSolver::Options solver;
@@ -163,6 +160,7 @@ Status LbfgsMStep(const void* context, const MdpView& mdp, const DemonstrationSt
                   const MaxEntOptions& m_step, MaxEntWorkspace& workspace, std::span<double> weights) {
   MaxEntLbfgsOptions options = *static_cast<const MaxEntLbfgsOptions*>(context);
   options.discount = m_step.discount;
+  options.l2 = m_step.l2;
   options.deadline = m_step.optimizer.deadline;
   return SolveMaxEntLbfgs(mdp, stats, options, workspace, weights, nullptr);
 }
@@ -170,7 +168,7 @@ Status LbfgsMStep(const void* context, const MdpView& mdp, const DemonstrationSt
 }  // namespace
 
 Status MaxEntLbfgsOptions::Validate() const {
-  const bool ok = discount >= 0.0 && discount <= 1.0 && max_iterations >= 1 && gradient_tolerance >= 0.0 &&
+  const bool ok = discount >= 0.0 && discount <= 1.0 && l2 >= 0.0 && std::isfinite(l2) && max_iterations >= 1 && gradient_tolerance >= 0.0 &&
                   function_tolerance >= 0.0 && parameter_tolerance >= 0.0 && memory >= 1;
   return ok ? Status::kOk : Status::kInvalidOptions;
 }
@@ -197,9 +195,10 @@ Status SolveMaxEntLbfgs(const MdpView& mdp, const DemonstrationStatistics& stats
   if (weights.empty()) {
     // Nothing to learn: the dual is a constant.
     sum.termination = Termination::kConverged;
-    double dual = 0.0;
-    IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, stats, options.discount, weights, workspace, &dual, {}));
-    sum.initial_value = sum.best_value = dual / TotalStepWeight(stats);
+    double objective = 0.0;
+    IRL_RETURN_IF_ERROR(
+        EvaluateMaxEntObjective(mdp, stats, options.discount, options.l2, weights, workspace, &objective, {}));
+    sum.initial_value = sum.best_value = objective;
     return Status::kOk;
   }
   if (options.deadline.Expired()) {

@@ -26,6 +26,7 @@ enum class Status : std::uint8_t {
   kZeroWeights,          ///< a discrete distribution has no positive weight
   kNumericalFailure,     ///< a NaN or infinity appeared, or a linear system was singular
   kHiddenData,           ///< a hidden step was found where the algorithm needs complete data
+  kAfterTerminal,        ///< a trajectory goes on after a step in a terminal state
 };
 
 /// How a solve ended.
@@ -51,6 +52,7 @@ enum class Termination : std::uint8_t {
     case Status::kZeroWeights: return "distribution has no positive weight";
     case Status::kNumericalFailure: return "numerical failure";
     case Status::kHiddenData: return "hidden step where complete data is required";
+    case Status::kAfterTerminal: return "trajectory goes on after a terminal state";
   }
   return "unknown status";
 }

@@ -151,8 +151,12 @@ inline void StepActionModel(const MdpView& mdp, std::span<const double> action_m
   for (std::int32_t i = 0; i < trajectories.size(); ++i) {
     if (trajectories.Trajectory(i).size() > max_length) return Status::kCapacityExceeded;
   }
+  // A terminal state's exit rows stay as they are: no transition follows them.
+  auto exit_row = [&](std::size_t row) {
+    return candidates.successor_count[row] == 1 && candidates.probability[row * slots] == 0.0;
+  };
   for (std::size_t row = 0; row < z.rows(); ++row) {
-    const std::size_t count = candidates.successor_count[row];
+    const std::size_t count = exit_row(row) ? 0 : candidates.successor_count[row];
     for (std::size_t k = 0; k < slots; ++k) {
       probability[row * slots + k] =
           k < count ? (options.start_from_given ? candidates.probability[row * slots + k]
@@ -251,7 +255,7 @@ inline void StepActionModel(const MdpView& mdp, std::span<const double> action_m
     // M-step.
     double change = 0.0;
     for (std::size_t row = 0; row < z.rows(); ++row) {
-      const std::size_t count = candidates.successor_count[row];
+      const std::size_t count = exit_row(row) ? 0 : candidates.successor_count[row];
       double total = 0.0;
       for (std::size_t k = 0; k < count; ++k) total += workspace.counts[row * slots + k] + options.pseudo_count;
       if (!(total > 0.0)) continue;

@@ -206,11 +206,12 @@ struct ErrorModelSelection {
   if (reset != Status::kOk) return reset;
   IRL_RETURN_IF_ERROR(out.SetInitial(base.initial.first(static_cast<std::size_t>(base.num_states()))));
   for (std::int32_t s = 0; s < base.num_states(); ++s) {
+    if (base.IsTerminal(s)) IRL_RETURN_IF_ERROR(out.SetTerminal(s));
     for (std::int32_t a = 0; a < base.num_actions(); ++a) {
       for (std::int32_t f = 0; f < base.num_features(); ++f) {
         IRL_RETURN_IF_ERROR(out.SetFeature(s, a, f, base.Feature(s, a, f)));
       }
-      if (!base.IsApplicable(s, a)) continue;
+      if (!base.HasTransitions(s, a)) continue;
       const double intended = model.IntendedProbability(s, a, probabilities);
       IRL_RETURN_IF_ERROR(out.AddTransition(s, a, model.Intended(s, a), intended));
       const double rest = 1.0 - intended;

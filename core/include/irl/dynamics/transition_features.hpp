@@ -130,14 +130,14 @@ class TransitionFeatureStorage {
   }
 
   /// Checks the model against an MDP: the same state and action counts, and a model (psi) for
-  /// exactly the applicable state-actions. Fails with kInvalidArgument on a size mismatch,
-  /// kNotApplicable if a model is given for an inapplicable state-action, kHiddenData if an
-  /// applicable one has none. O(S A).
+  /// exactly the state-actions with transitions (terminal states have none). Fails with
+  /// kInvalidArgument on a size mismatch, kNotApplicable if a model is given for a state-action
+  /// without transitions, kHiddenData if one with transitions has none. O(S A).
   [[nodiscard]] Status CheckAgainst(const MdpView& mdp) const {
     if (mdp.num_states() != states_ || mdp.num_actions() != actions_) return Status::kInvalidArgument;
     for (std::int32_t s = 0; s < states_; ++s) {
       for (std::int32_t a = 0; a < actions_; ++a) {
-        const bool applicable = mdp.IsApplicable(s, a);
+        const bool applicable = mdp.HasTransitions(s, a);
         if (!applicable && HasModel(s, a)) return Status::kNotApplicable;
         if (applicable && !HasModel(s, a)) return Status::kHiddenData;
       }

@@ -33,10 +33,13 @@ namespace irl {
 
 /// What an E-step reads besides the demonstrations.
 struct EStepModel {
-  /// pi(a | s): stationary (S * A) or time-indexed (horizon * S * A; steps past the horizon use
-  /// the last slice).
+  /// pi(a | s): stationary (S * A) or time-indexed (H * S * A, slice k with H - k steps to go;
+  /// step t of a trajectory uses PolicySlice(H, StepsToGo(...), t), demonstrations.hpp).
   std::span<const double> policy{};
-  /// Distribution of s_0 before observation; the MDP's initial distribution when empty.
+  /// Distribution of s_0 before observation; the MDP's initial distribution when empty. It
+  /// weighs hidden first states only: a trajectory whose first state is observed is conditioned
+  /// on it, since a log may start in the middle of an episode, where the start distribution
+  /// says nothing (it may even be 0 there).
   std::span<const double> start{};
   /// Optional: 1 for states where the agent can be when hidden, either one mask for every
   /// trajectory (S entries) or one per trajectory (N * S, trajectory i at [i * S, (i + 1) * S),
@@ -50,7 +53,8 @@ struct EStepModel {
   double action_floor = 1e-12;
 };
 
-/// Where an E-step writes. `step_marginals` is optional (horizon * S * A).
+/// Where an E-step writes. `step_marginals` is optional (horizon * S * A, by policy slice: step t
+/// of a trajectory at slice PolicySlice(horizon, to_go, t)).
 struct EStepOutput {
   DemonstrationStatistics* stats = nullptr;
   std::span<double> step_marginals{};
@@ -111,11 +115,16 @@ inline double ActionWeight(const MdpView& mdp, std::span<const double> pi, std::
   return mdp.successor_count[row] != 0 ? pi[row] + floor : 0.0;
 }
 
-inline std::span<const double> PolicyAt(const MdpView& mdp, std::span<const double> policy, std::size_t t) {
+/// The policy slice that step t of a trajectory with `to_go` steps to go uses (PolicySlice).
+inline std::span<const double> PolicyAt(const MdpView& mdp, std::span<const double> policy, std::size_t to_go,
+                                        std::size_t t) {
   const std::size_t rows = mdp.sizes.rows();
-  const std::size_t slices = policy.size() / rows;
-  const std::size_t index = t < slices ? t : slices - 1;
-  return policy.subspan(index * rows, rows);
+  return policy.subspan(PolicySlice(policy.size() / rows, to_go, t) * rows, rows);
+}
+
+/// Prior weight of s_0 = s for a trajectory whose first step is `first` (EStepModel::start).
+inline double StartWeight(std::span<const double> mu0, const Step& first, std::size_t s) {
+  return first.state_observed() ? 1.0 : mu0[s];
 }
 
 /// Evidence of step x for the pair (s, a): 1 if consistent with what was observed.
@@ -153,13 +162,17 @@ inline Status BeginEStep(const MdpView& mdp, const TrajectoryStorage& set, const
     longest = length > longest ? length : longest;
   }
   if (longest < 1) return Status::kInvalidArgument;
-  if (static_cast<std::size_t>(longest) > stats.step_weights.size()) return Status::kCapacityExceeded;
+  if (static_cast<std::size_t>(longest) > stats.step_weights.size() ||
+      static_cast<std::size_t>(longest) * states > stats.entry.size()) {
+    return Status::kCapacityExceeded;
+  }
   if (!out.step_marginals.empty() && out.step_marginals.size() < static_cast<std::size_t>(longest) * rows) {
     return Status::kCapacityExceeded;
   }
   for (double& c : stats.feature_counts) c = 0.0;
   for (double& p : stats.start) p = 0.0;
   for (double& w : stats.step_weights) w = 0.0;
+  for (double& e : stats.entry) e = 0.0;
   for (double& m : out.step_marginals) m = 0.0;
   stats.horizon = longest;
   stats.trajectories = set.size();
@@ -177,16 +190,24 @@ inline Status BeginEStep(const MdpView& mdp, const TrajectoryStorage& set, const
   return Status::kOk;
 }
 
-/// Adds the marginal Pr(s_t = s, a_t = a | Y) = weight to the outputs.
-inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t t, std::size_t row, double weight,
-                        double step_weight) {
+/// Adds the marginal Pr(s_t = s, a_t = a | Y) = weight of step t of a trajectory with `to_go`
+/// steps to go to the outputs (its first state to the entry of its slice, DemonstrationStatistics).
+inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t to_go, std::size_t t,
+                        std::size_t row, double weight, double step_weight) {
   DemonstrationStatistics& stats = *out.stats;
   const auto features = static_cast<std::size_t>(mdp.num_features());
   for (std::size_t f = 0; f < features; ++f) {
     stats.feature_counts[f] += weight * step_weight * mdp.features[row * features + f];
   }
-  if (t == 0) stats.start[row / static_cast<std::size_t>(mdp.num_actions())] += weight;
-  if (!out.step_marginals.empty()) out.step_marginals[t * mdp.sizes.rows() + row] += weight;
+  const auto horizon = static_cast<std::size_t>(stats.horizon);
+  if (t == 0) {
+    const std::size_t s = row / static_cast<std::size_t>(mdp.num_actions());
+    stats.start[s] += weight;
+    stats.entry[(horizon - to_go) * stats.start.size() + s] += weight;
+  }
+  if (!out.step_marginals.empty()) {
+    out.step_marginals[PolicySlice(horizon, to_go, t) * mdp.sizes.rows() + row] += weight;
+  }
 }
 
 }  // namespace detail
@@ -207,6 +228,7 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t t, std
   for (std::int32_t i = 0; i < set.size(); ++i) {
     const std::span<const Step> y = set.Trajectory(i);
     const std::size_t length = y.size();
+    const std::size_t to_go = StepsToGo(mdp, y.back(), length, static_cast<std::size_t>(horizon));
     const std::span<const std::uint8_t> mask =
         detail::CandidatesFor(model.hidden_candidates, i, static_cast<std::size_t>(states));
     // Variables that vary: index 2t is s_t, 2t + 1 is a_t.
@@ -243,7 +265,7 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t t, std
       }
       for (;;) {
         // Probability of the current completion.
-        double p = mu0[static_cast<std::size_t>(w.completion[0].state)];
+        double p = detail::StartWeight(mu0, y[0], static_cast<std::size_t>(w.completion[0].state));
         for (std::size_t t = 0; t < length && p > 0.0; ++t) {
           const Step& x = w.completion[t];
           if (!detail::Consistent(y[t], x.state, x.action, mask) ||
@@ -251,8 +273,8 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t t, std
             p = 0.0;
             break;
           }
-          p *= detail::ActionWeight(mdp, detail::PolicyAt(mdp, model.policy, t), mdp.Row(x.state, x.action),
-                                    model.action_floor);
+          p *= detail::ActionWeight(mdp, detail::PolicyAt(mdp, model.policy, to_go, t),
+                                    mdp.Row(x.state, x.action), model.action_floor);
           if (t + 1 < length) p *= mdp.Transition(x.state, x.action, w.completion[t + 1].state);
         }
         if (pass == 0) {
@@ -261,7 +283,7 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t t, std
           const double posterior = share * p / total;
           for (std::size_t t = 0; t < length; ++t) {
             const Step& x = w.completion[t];
-            detail::AddMarginal(mdp, out, t, mdp.Row(x.state, x.action), posterior,
+            detail::AddMarginal(mdp, out, to_go, t, mdp.Row(x.state, x.action), posterior,
                                 detail::DiscountPower(model.discount, t));
           }
         }
@@ -304,13 +326,14 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t t, std
   for (std::int32_t i = 0; i < set.size(); ++i) {
     const std::span<const Step> y = set.Trajectory(i);
     const std::size_t length = y.size();
+    const std::size_t to_go = StepsToGo(mdp, y.back(), length, static_cast<std::size_t>(horizon));
     const std::span<const std::uint8_t> mask = detail::CandidatesFor(model.hidden_candidates, i, states);
     // Forward: alpha_t(s, a) = e_t(s, a) pi_t(a | s) sum_{s', a'} alpha_{t-1}(s', a') T(s', a', s).
     for (std::size_t t = 0; t < length; ++t) {
       double* alpha = w.alpha.data() + t * rows;
-      const std::span<const double> pi = detail::PolicyAt(mdp, model.policy, t);
+      const std::span<const double> pi = detail::PolicyAt(mdp, model.policy, to_go, t);
       if (t == 0) {
-        for (std::size_t s = 0; s < states; ++s) w.message[s] = mu0[s];
+        for (std::size_t s = 0; s < states; ++s) w.message[s] = detail::StartWeight(mu0, y[0], s);
       } else {
         const double* previous = w.alpha.data() + (t - 1) * rows;
         for (std::size_t s = 0; s < states; ++s) w.message[s] = 0.0;
@@ -348,11 +371,11 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t t, std
       const double step_weight = detail::DiscountPower(model.discount, t);
       for (std::size_t row = 0; row < rows; ++row) {
         const double m = alpha[row] * w.beta[row] / normaliser;
-        if (m != 0.0) detail::AddMarginal(mdp, out, t, row, share * m, step_weight);
+        if (m != 0.0) detail::AddMarginal(mdp, out, to_go, t, row, share * m, step_weight);
       }
       if (t == 0) break;
       // n(s) = sum_a e_t(s, a) pi_t(a | s) beta_t(s, a) / c_t; beta_{t-1}(s', a') = sum T n.
-      const std::span<const double> pi = detail::PolicyAt(mdp, model.policy, t);
+      const std::span<const double> pi = detail::PolicyAt(mdp, model.policy, to_go, t);
       for (std::size_t s = 0; s < states; ++s) {
         double n = 0.0;
         for (std::size_t a = 0; a < actions; ++a) {

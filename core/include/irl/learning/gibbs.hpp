@@ -78,7 +78,7 @@ struct GibbsWorkspace {
   std::span<double> mean_of_means{};   ///< F
   std::span<double> previous{};        ///< F
   std::span<double> marginal_counts{}; ///< max_length * S * A (sample frequencies)
-  std::span<double> start_counts{};    ///< S
+  std::span<double> start_counts{};    ///< max_length * S (first states by entry slice)
   std::span<double> weights{};         ///< candidates (max(S, K) * A)
   std::span<std::int32_t> candidates{};  ///< candidates as row indices s * A + a
   std::span<std::uint32_t> thresholds{}; ///< candidates
@@ -96,7 +96,8 @@ struct GibbsWorkspace {
     const std::size_t largest = CandidateCapacity(z);
     return ArenaBytes<Step>(static_cast<std::size_t>(total_steps)) + 4 * ArenaBytes<double>(features) +
            ArenaBytes<double>(rows * static_cast<std::size_t>(max_length)) +
-           ArenaBytes<double>(static_cast<std::size_t>(z.states)) + ArenaBytes<double>(largest) +
+           ArenaBytes<double>(static_cast<std::size_t>(z.states) * static_cast<std::size_t>(max_length)) +
+           ArenaBytes<double>(largest) +
            ArenaBytes<std::int32_t>(largest) + ArenaBytes<std::uint32_t>(largest) +
            ArenaBytes<double>(rows * static_cast<std::size_t>(max_length > block_length ? max_length : block_length)) +
            ArenaBytes<double>(static_cast<std::size_t>(z.states));
@@ -112,7 +113,7 @@ struct GibbsWorkspace {
     mean_of_means = arena.Allocate<double>(features);
     previous = arena.Allocate<double>(features);
     marginal_counts = arena.Allocate<double>(rows * static_cast<std::size_t>(length_capacity));
-    start_counts = arena.Allocate<double>(static_cast<std::size_t>(z.states));
+    start_counts = arena.Allocate<double>(static_cast<std::size_t>(z.states) * static_cast<std::size_t>(length_capacity));
     weights = arena.Allocate<double>(largest);
     candidates = arena.Allocate<std::int32_t>(largest);
     thresholds = arena.Allocate<std::uint32_t>(largest);
@@ -167,13 +168,14 @@ struct ChainView {
   std::span<const Step> observed;  ///< the trajectory as observed
   std::span<Step> current;         ///< its current completion
   double action_floor;
+  std::size_t to_go;               ///< steps to go at its first step (StepsToGo)
 
   [[nodiscard]] double Pi(std::size_t t, std::int32_t s, std::int32_t a) const {
-    return ActionWeight(*mdp, PolicyAt(*mdp, policy, t), mdp->Row(s, a), action_floor);
+    return ActionWeight(*mdp, PolicyAt(*mdp, policy, to_go, t), mdp->Row(s, a), action_floor);
   }
   /// Weight of s_t = s given the previous step (or the start distribution at t = 0).
   [[nodiscard]] double Incoming(std::size_t t, std::int32_t s) const {
-    if (t == 0) return start[static_cast<std::size_t>(s)];
+    if (t == 0) return StartWeight(start, observed[0], static_cast<std::size_t>(s));
     const Step& p = current[t - 1];
     return mdp->Transition(p.state, p.action, s);
   }
@@ -196,7 +198,7 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
   };
   if (t == 0) {
     for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
-      if (c.start[static_cast<std::size_t>(s)] > 0.0 && allowed(s)) out[n++] = s;
+      if (c.Incoming(0, s) > 0.0 && allowed(s)) out[n++] = s;
     }
     return n;
   }
@@ -246,8 +248,14 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
     // Trajectories are stored back to back, so a trajectory's offset is its distance from the first.
     const std::span<const Step> y = set.Trajectory(i);
     const auto begin = static_cast<std::size_t>(y.data() - first_step);
-    return detail::ChainView{&mdp, model.policy, mu0, detail::CandidatesFor(model.hidden_candidates, i, states), y,
-                             w.completion.subspan(begin, y.size()), model.action_floor};
+    return detail::ChainView{&mdp,
+                             model.policy,
+                             mu0,
+                             detail::CandidatesFor(model.hidden_candidates, i, states),
+                             y,
+                             w.completion.subspan(begin, y.size()),
+                             model.action_floor,
+                             StepsToGo(mdp, y.back(), y.size(), static_cast<std::size_t>(horizon))};
   };
 
   // Samples the state of step t (action fixed); returns false if no value has positive weight.
@@ -419,15 +427,17 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
     for (std::size_t f = 0; f < features; ++f) w.sample_counts[f] = 0.0;
     for (std::int32_t i = 0; i < set.size(); ++i) {
       const detail::ChainView c = chain(i);
+      const std::size_t length = c.current.size();
+      const std::size_t first_slice = static_cast<std::size_t>(horizon) - c.to_go;
       double discount = 1.0;
-      for (std::size_t t = 0; t < c.current.size(); ++t) {
+      for (std::size_t t = 0; t < length; ++t) {
         const std::size_t row = mdp.Row(c.current[t].state, c.current[t].action);
         for (std::size_t f = 0; f < features; ++f) {
           w.sample_counts[f] += share * discount * mdp.features[row * features + f];
         }
         if (record) {
-          w.marginal_counts[t * rows + row] += share;
-          if (t == 0) w.start_counts[static_cast<std::size_t>(c.current[0].state)] += share;
+          w.marginal_counts[(first_slice + t) * rows + row] += share;
+          if (t == 0) w.start_counts[first_slice * states + static_cast<std::size_t>(c.current[0].state)] += share;
         }
         discount *= model.discount;
       }
@@ -502,7 +512,13 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
   DemonstrationStatistics& stats = *out.stats;
   for (std::size_t f = 0; f < features; ++f) stats.feature_counts[f] = w.mean_of_means[f];
   const double inverse = 1.0 / static_cast<double>(kept);
-  for (std::size_t s = 0; s < states; ++s) stats.start[s] = w.start_counts[s] * inverse;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(horizon); ++k) {
+    for (std::size_t s = 0; s < states; ++s) {
+      const double p = w.start_counts[k * states + s] * inverse;
+      stats.entry[k * states + s] = p;
+      stats.start[s] += p;  // cleared by BeginEStep
+    }
+  }
   if (!out.step_marginals.empty()) {
     for (std::size_t i = 0; i < static_cast<std::size_t>(horizon) * rows; ++i) {
       out.step_marginals[i] = w.marginal_counts[i] * inverse;

@@ -85,7 +85,8 @@ struct HiddenDataEmOptions {
   std::span<const std::uint8_t> hidden_candidates{};
   MStepMethod m_step_method = MStepMethod::kAdaptiveExponentiatedGradient;
   MaxEntOptions m_step{};
-  StochasticMStepOptions stochastic{};  ///< for the SGD M-steps (variant set from m_step_method)
+  /// For the SGD M-steps: `variant` is set from m_step_method and `l2` from m_step.l2.
+  StochasticMStepOptions stochastic{};
   /// When enabled, called for every M-step instead of the one `m_step_method` names (which is
   /// then ignored); unset by default, leaving the built-in M-steps.
   MStepHook m_step_hook{};
@@ -273,9 +274,10 @@ struct HiddenDataEmSummary {
                       : options.m_step_method == MStepMethod::kSgdApprox ? StochasticMStep::kSgdApprox
                                                                          : StochasticMStep::kSgdEmpirical;
         sgd.deadline = options.deadline;
+        sgd.l2 = m_step.l2;
         OptimizerSummary m_summary;
-        IRL_RETURN_IF_ERROR(SolveStochasticMStep(mdp, out.step_marginals, horizon, sgd, w.maxent, w.stochastic,
-                                                 w.current, &m_summary));
+        IRL_RETURN_IF_ERROR(SolveStochasticMStep(mdp, out.step_marginals, w.stats.entries(), horizon, sgd,
+                                                 w.maxent, w.stochastic, w.current, &m_summary));
         cut = m_summary.termination == Termination::kDeadline;
       } else {
         OptimizerSummary m_summary;

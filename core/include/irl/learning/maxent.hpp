@@ -2,14 +2,22 @@
 /// \file
 /// Maximum-entropy IRL (section 2.5; Ziebart et al.) in its causal, finite-horizon form: the
 /// expert's trajectory distribution is the one of the time-indexed soft-max policy of
-/// SolveFiniteHorizonSoftValueIteration, and the weights minimise the convex dual
-///   L(theta) = sum_s mu0(s) V_0(s; theta) - theta . phi-hat
-/// whose gradient is the expected minus the empirical feature counts,
-///   dL/dtheta = sum_t w_t sum_s mu_t(s) sum_a pi_t(a | s) phi(s, a) - phi-hat   (Eq. 6.14),
-/// with mu_t the per-step visitation from the demonstrations' first states. The dual and its
-/// gradient agree exactly when all demonstrations have the same length (otherwise the dual
-/// uses the longest). At the optimum the dual equals the entropy of the trajectory distribution,
-/// which Hidden Data EM uses to choose among restarts.
+/// SolveFiniteHorizonSoftValueIteration, each demonstration an episode of its own length
+/// (demonstrations.hpp), and the weights minimise the convex dual
+///   L(theta) = sum_k sum_s entry_k(s) V_k(s; theta) - theta . phi-hat,
+/// V_k the soft value with H - k steps to go and entry_k the first states of the trajectories
+/// of length H - k. Its gradient is the expected minus the empirical feature counts,
+///   dL/dtheta = sum_k sum_s nu_k(s) sum_a pi_k(a | s) phi(s, a) - phi-hat   (Eq. 6.14),
+/// nu_k the state distribution at slice k of the episodes that entered at or before it
+/// (ExpectedFeatureCountsFromEntries): the value and the gradient are one function for any mix
+/// of lengths and terminal states. At the optimum the dual equals the entropy of the trajectory
+/// distribution, which Hidden Data EM uses to choose among restarts.
+///
+/// Regularisation: SolveMaxEnt minimises L(theta) / W + (l2 / 2) |theta|^2, W the total step
+/// weight, a Gaussian prior on the weights. It keeps the program bounded below when the counts
+/// to match lie on the boundary of what a soft-max policy can reach (demonstrations from a
+/// deterministic expert), where the unregularised dual has no minimum and the weights grow
+/// without limit.
 
 #include <cstddef>
 #include <cstdint>
@@ -42,9 +50,11 @@ struct MaxEntOptions {
   /// Discount inside the learner's model; 1 is the undiscounted MaxEnt program. Must equal the
   /// discount passed to ComputeDemonstrationStatistics.
   double discount = 1.0;
+  /// Weight of the L2 term (l2 / 2) |theta|^2 on the per-step dual; 0 is the plain program.
+  double l2 = 0.0;
 
   [[nodiscard]] Status Validate() const {
-    if (!(discount >= 0.0 && discount <= 1.0)) return Status::kInvalidOptions;
+    if (!(discount >= 0.0 && discount <= 1.0) || !(l2 >= 0.0 && IsFinite(l2))) return Status::kInvalidOptions;
     if (method == MaxEntOptimizer::kLbfgs) {
       return lbfgs.memory <= kMaxEntLbfgsMemory ? lbfgs.Validate() : Status::kInvalidOptions;
     }
@@ -106,14 +116,13 @@ struct MaxEntWorkspace {
   IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.reward));
   const std::span<double> policy =
       w.policy.first(mdp.sizes.rows() * static_cast<std::size_t>(stats.horizon));
-  IRL_RETURN_IF_ERROR(SolveFiniteHorizonSoftValueIteration(mdp, w.reward, stats.horizon, discount, w.soft,
-                                                           w.values, policy));
   double value = 0.0;
-  for (std::size_t s = 0; s < stats.start.size(); ++s) value += stats.start[s] * w.values[s];
+  IRL_RETURN_IF_ERROR(SolveFiniteHorizonSoftValueIteration(mdp, w.reward, stats.horizon, discount, w.soft,
+                                                           w.values, policy, stats.entries(), &value));
   for (std::size_t f = 0; f < features; ++f) value -= weights[f] * stats.feature_counts[f];
   *dual = value;
   if (gradient.empty()) return Status::kOk;
-  IRL_RETURN_IF_ERROR(ExpectedFeatureCountsOverHorizon(mdp, policy, stats.horizon, stats.start, stats.weights(),
+  IRL_RETURN_IF_ERROR(ExpectedFeatureCountsFromEntries(mdp, policy, stats.horizon, stats.entries(), discount,
                                                        w.visitation, w.expected));
   for (std::size_t f = 0; f < features; ++f) gradient[f] = w.expected[f] - stats.feature_counts[f];
   return Status::kOk;
@@ -126,21 +135,32 @@ struct MaxEntWorkspace {
   return total > 0.0 ? total : 1.0;
 }
 
-/// MaxEnt IRL: minimises the dual from the weights passed in (usually zero) with adaptive
-/// exponentiated gradient or L-BFGS (options.method), the objective scaled by 1 / TotalStepWeight so that gradient
-/// components are per-step feature differences. On return `weights` holds the best point and
-/// the workspace its policy. Fails with kInvalidOptions, kInvalidArgument, kCapacityExceeded or
+/// The objective SolveMaxEnt minimises: L(theta) / W + (l2 / 2) |theta|^2 (see the file
+/// comment), and its gradient if `gradient` is not empty. Fails as EvaluateMaxEntDual.
+[[nodiscard]] inline Status EvaluateMaxEntObjective(const MdpView& mdp, const DemonstrationStatistics& stats,
+                                                    double discount, double l2, std::span<const double> weights,
+                                                    MaxEntWorkspace& w, double* objective,
+                                                    std::span<double> gradient) {
+  IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, stats, discount, weights, w, objective, gradient));
+  const double scale = 1.0 / TotalStepWeight(stats);
+  double norm = 0.0;
+  for (const double x : weights) norm += x * x;
+  *objective = *objective * scale + 0.5 * l2 * norm;
+  for (std::size_t f = 0; f < gradient.size(); ++f) gradient[f] = gradient[f] * scale + l2 * weights[f];
+  return Status::kOk;
+}
+
+/// MaxEnt IRL: minimises EvaluateMaxEntObjective from the weights passed in (usually zero) with
+/// adaptive exponentiated gradient or L-BFGS (options.method); the dual is scaled by
+/// 1 / TotalStepWeight so that gradient components are per-step feature differences. On return
+/// `weights` holds the best point and the workspace its policy. Fails with kInvalidOptions, kInvalidArgument, kCapacityExceeded or
 /// kNumericalFailure.
 [[nodiscard]] inline Status SolveMaxEnt(const MdpView& mdp, const DemonstrationStatistics& stats,
                                         const MaxEntOptions& options, MaxEntWorkspace& workspace,
                                         std::span<double> weights, OptimizerSummary* summary) {
   IRL_RETURN_IF_ERROR(options.Validate());
-  const double scale = 1.0 / TotalStepWeight(stats);
   auto objective = [&](std::span<const double> x, double* value, std::span<double> gradient) {
-    IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, stats, options.discount, x, workspace, value, gradient));
-    *value *= scale;
-    for (double& g : gradient) g *= scale;
-    return Status::kOk;
+    return EvaluateMaxEntObjective(mdp, stats, options.discount, options.l2, x, workspace, value, gradient);
   };
   if (options.method == MaxEntOptimizer::kLbfgs) {
     IRL_RETURN_IF_ERROR(MinimizeLbfgs(objective, options.lbfgs, workspace.lbfgs, weights, summary));

@@ -12,6 +12,9 @@
 ///   (Eq. 6.15);
 /// - kSgdApprox: one step of projection from the E-step's previous state distribution,
 ///   mu_t(s) = sum_{s', a'} T(s', a', s) pi_{t-1}(a' | s') sum_a'' Pr~(s', a''; t-1) (Eq. 6.16);
+/// With trajectories of unequal length, t is the policy slice (demonstrations.hpp): the E-step
+/// writes Pr~ by slice, and the first states of the trajectories that start at slice t (`entry`)
+/// join mu_t in kSgd and kSgdApprox, as they join the exact gradient.
 /// - kSgdEmpirical: the E-step's own state distribution, mu_t(s) = sum_a Pr~(s, a; t), which
 ///   needs no visitation at all but cannot learn state-only features.
 /// The undiscounted program is used (the discount of MaxEntOptions is ignored here).
@@ -70,6 +73,9 @@ struct StochasticMStepOptions {
   /// two schedules are the same.
   int policy_refresh = 0;
   double max_magnitude = 1e4;   ///< weights are clamped to [-max, max]
+  /// L2 term: l2 * theta joins every per-step gradient, the gradient of (l2 / 2) |theta|^2 on the
+  /// per-step dual (MaxEntOptions::l2).
+  double l2 = 0.0;
   SgdPolicy policy = SgdPolicy::kTimeIndexed;
   SgdVisitation visitation = SgdVisitation::kCarried;  ///< kSgd only
   /// kStationary: soft value iteration's relative stopping tolerance at each refresh (warm-
@@ -79,7 +85,7 @@ struct StochasticMStepOptions {
 
   [[nodiscard]] Status Validate() const {
     return (learning_rate > 0.0 && iterations >= 1 && policy_refresh >= 0 && max_magnitude > 0.0 &&
-            stationary_tolerance > 0.0)
+            stationary_tolerance > 0.0 && l2 >= 0.0 && IsFinite(l2))
                ? Status::kOk
                : Status::kInvalidOptions;
   }
@@ -143,12 +149,14 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
 }  // namespace detail
 
 /// Runs the stochastic M-step from the weights passed in, against `step_marginals`
-/// (horizon * S * A, from an E-step). On return `weights` holds the final weights and the
+/// (horizon * S * A, from an E-step) and `entry` (horizon * S, DemonstrationStatistics::entry of
+/// the same E-step). On return `weights` holds the final weights and the
 /// MaxEnt workspace their time-indexed policy. O(iterations S A (F + K)) plus, per refresh (every
 /// r updates, r as `policy_refresh` chooses), O(horizon S A K) for a time-indexed policy or
 /// soft value iteration's sweeps for a stationary one.
 [[nodiscard]] inline Status SolveStochasticMStep(const MdpView& mdp, std::span<const double> step_marginals,
-                                                 int horizon, const StochasticMStepOptions& options,
+                                                 std::span<const double> entry, int horizon,
+                                                 const StochasticMStepOptions& options,
                                                  MaxEntWorkspace& maxent, StochasticMStepWorkspace& w,
                                                  std::span<double> weights, OptimizerSummary* summary) {
   IRL_RETURN_IF_ERROR(options.Validate());
@@ -157,7 +165,9 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
   const auto features = static_cast<std::size_t>(mdp.num_features());
   const std::size_t rows = mdp.sizes.rows();
   const auto h = static_cast<std::size_t>(horizon);
-  if (horizon < 1 || weights.size() != features || step_marginals.size() < rows * h) return Status::kInvalidArgument;
+  if (horizon < 1 || weights.size() != features || step_marginals.size() < rows * h || entry.size() < states * h) {
+    return Status::kInvalidArgument;
+  }
   if (horizon > maxent.max_horizon || w.mu.size() < states || w.mu_next.size() < states ||
       w.gradient.size() < features) {
     return Status::kCapacityExceeded;
@@ -195,11 +205,16 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
     }
     const std::span<const double> pi = policy_at(t);
     // mu_t for this variant.
+    // Adds the trajectories that start at slice k to a pushed distribution.
+    auto enter = [&](std::size_t k, double* into) {
+      for (std::size_t s = 0; s < states; ++s) into[s] += entry[k * states + s];
+    };
     if (options.variant == StochasticMStep::kSgdEmpirical || t == 0) {
       for (std::size_t s = 0; s < states; ++s) mu[s] = empirical_state(t, s);
     } else if (options.variant == StochasticMStep::kSgdApprox) {
       for (std::size_t s = 0; s < states; ++s) next[s] = empirical_state(t - 1, s);
       detail::PushForward(mdp, policy_at(t - 1), next, mu);
+      enter(t, mu);
       ++sum.visitation_steps;
     } else {
       // kSgd, the learner's own distribution: the previous update's mu_{t-1} pushed one step
@@ -212,25 +227,14 @@ inline void CopyStationaryPolicy(std::size_t rows, int horizon, MaxEntWorkspace&
       }
       for (; k <= t; ++k) {
         detail::PushForward(mdp, policy_at(k - 1), mu, next);
+        enter(k, next);
         double* pushed = next;
         next = mu;
         mu = pushed;
         ++sum.visitation_steps;
       }
     }
-    // The model runs only as many trajectories at step t as the E-step has: scale mu_t to the
-    // mass of Pr~(.; t) when the learner's own distribution is used.
-    if (options.variant != StochasticMStep::kSgdEmpirical && t > 0) {
-      double model_mass = 0.0, data_mass = 0.0;
-      for (std::size_t s = 0; s < states; ++s) {
-        model_mass += mu[s];
-        data_mass += empirical_state(t, s);
-      }
-      if (model_mass > 0.0) {
-        for (std::size_t s = 0; s < states; ++s) mu[s] *= data_mass / model_mass;
-      }
-    }
-    for (std::size_t f = 0; f < features; ++f) w.gradient[f] = 0.0;
+    for (std::size_t f = 0; f < features; ++f) w.gradient[f] = options.l2 * weights[f];
     for (std::size_t s = 0, row = 0; s < states; ++s) {
       for (std::size_t a = 0; a < actions; ++a, ++row) {
         const double d = mu[s] * pi[row] - step_marginals[t * rows + row];

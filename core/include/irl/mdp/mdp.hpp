@@ -92,6 +92,17 @@ struct MdpView {
     return features[Row(state, action) * static_cast<std::size_t>(sizes.features) +
                     static_cast<std::size_t>(feature)];
   }
+  /// Whether (state, action) ends the episode: its row is a single exit slot of probability 0.
+  [[nodiscard]] bool IsExit(std::int32_t state, std::int32_t action) const {
+    return SuccessorCount(state, action) == 1 && Probability(state, action, 0) == 0.0;
+  }
+  /// Whether `state` is terminal (see the file comment). O(1).
+  [[nodiscard]] bool IsTerminal(std::int32_t state) const { return IsExit(state, 0); }
+  /// Whether (state, action) is applicable and leads somewhere: the state-actions whose
+  /// transition function a learner of dynamics estimates.
+  [[nodiscard]] bool HasTransitions(std::int32_t state, std::int32_t action) const {
+    return IsApplicable(state, action) && !IsExit(state, action);
+  }
 };
 
 /// Where validation found a problem: the status and the indices involved (-1 where none applies).
@@ -105,7 +116,9 @@ struct MdpDefect {
 /// Checks a view: sizes agree with the spans, discount in [0, 1], probabilities finite and in
 /// [0, 1], each applicable row sums to 1 within 1e-6, successor indices in range, every state has
 /// an applicable action, features finite, the initial distribution non-negative and summing to 1
-/// within 1e-6. Returns kOk or the first defect's status; fills `defect` if given. O(S A (K + F)).
+/// within 1e-6. A terminal state's rows must all be exit rows: a state with some exit rows and
+/// some other rows fails with kRowNotNormalised at its first other row. Returns kOk or the first
+/// defect's status; fills `defect` if given. O(S A (K + F)).
 [[nodiscard]] inline Status ValidateMdp(const MdpView& mdp, MdpDefect* defect = nullptr) {
   MdpDefect local;
   MdpDefect& d = defect != nullptr ? *defect : local;
@@ -129,9 +142,13 @@ struct MdpDefect {
   }
   for (std::int32_t s = 0; s < z.states; ++s) {
     bool any = false;
+    const bool terminal = mdp.IsTerminal(s);
     for (std::int32_t a = 0; a < z.actions; ++a) {
       const int count = mdp.SuccessorCount(s, a);
       if (count > z.successors) return fail(Status::kTooManySuccessors, s, a, count);
+      if (terminal != (count == 1 && mdp.Probability(s, a, 0) == 0.0)) {
+        return fail(Status::kRowNotNormalised, s, a, -1);
+      }
       if (count == 0) continue;
       any = true;
       double sum = 0.0;
@@ -142,7 +159,7 @@ struct MdpDefect {
         if (!(p >= 0.0 && p <= 1.0)) return fail(Status::kBadProbability, s, a, k);
         sum += p;
       }
-      if (Abs(sum - 1.0) > kRowSumTolerance) return fail(Status::kRowNotNormalised, s, a, -1);
+      if (!terminal && Abs(sum - 1.0) > kRowSumTolerance) return fail(Status::kRowNotNormalised, s, a, -1);
       for (std::int32_t f = 0; f < z.features; ++f) {
         if (!IsFinite(mdp.Feature(s, a, f))) return fail(Status::kNumericalFailure, s, a, f);
       }
@@ -200,7 +217,8 @@ class MdpStorage {
 
   /// Adds T(state, action, next_state) = probability, making the action applicable. A repeated
   /// next_state adds to the existing slot. Fails with kIndexOutOfRange, kBadProbability, or
-  /// kTooManySuccessors when the row has no free slot.
+  /// kTooManySuccessors when the row has no free slot. (A transition added to a terminal state
+  /// makes its rows inconsistent, which ValidateMdp reports.)
   [[nodiscard]] Status AddTransition(std::int32_t state, std::int32_t action, std::int32_t next_state,
                                      double probability) {
     if (!InRange(state, sizes_.states) || !InRange(action, sizes_.actions) ||
@@ -221,6 +239,24 @@ class MdpStorage {
     next_[base + static_cast<std::size_t>(count)] = next_state;
     probability_[base + static_cast<std::size_t>(count)] = probability;
     count_[row] = static_cast<std::uint8_t>(count + 1);
+    return Status::kOk;
+  }
+
+  /// Makes `state` terminal: every action becomes applicable with one exit slot (see the file
+  /// comment). Fails with kIndexOutOfRange, or kInvalidArgument if the state already has
+  /// transitions. O(A).
+  [[nodiscard]] Status SetTerminal(std::int32_t state) {
+    if (!InRange(state, sizes_.states)) return Status::kIndexOutOfRange;
+    const std::size_t first = view().Row(state, 0);
+    for (std::size_t row = first; row < first + static_cast<std::size_t>(sizes_.actions); ++row) {
+      if (count_[row] != 0 && !view().IsTerminal(state)) return Status::kInvalidArgument;
+    }
+    for (std::size_t row = first; row < first + static_cast<std::size_t>(sizes_.actions); ++row) {
+      const std::size_t slot = row * static_cast<std::size_t>(sizes_.successors);
+      next_[slot] = state;
+      probability_[slot] = 0.0;
+      count_[row] = 1;
+    }
     return Status::kOk;
   }
 

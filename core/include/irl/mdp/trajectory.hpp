@@ -119,8 +119,9 @@ class FixedTrajectories : public TrajectoryStorage {
 }
 
 /// Checks every observed index of every trajectory against the MDP: states and actions in range,
-/// observed actions applicable at observed states. Fills `trajectory` and `step` with the first
-/// offending place if given. O(total steps).
+/// observed actions applicable at observed states, and no step after an observed terminal state
+/// (kAfterTerminal: a terminal state ends the episode, so it can only be a trajectory's last
+/// step). Fills `trajectory` and `step` with the first offending place if given. O(total steps).
 [[nodiscard]] inline Status ValidateTrajectories(const MdpView& mdp, const TrajectoryStorage& set,
                                                  std::int32_t* trajectory = nullptr,
                                                  std::int32_t* step = nullptr) {
@@ -134,6 +135,8 @@ class FixedTrajectories : public TrajectoryStorage {
         status = Status::kIndexOutOfRange;
       } else if (x.state_observed() && x.action_observed() && !mdp.IsApplicable(x.state, x.action)) {
         status = Status::kNotApplicable;
+      } else if (x.state_observed() && t + 1 < steps.size() && mdp.IsTerminal(x.state)) {
+        status = Status::kAfterTerminal;
       }
       if (status != Status::kOk) {
         if (trajectory != nullptr) *trajectory = i;
@@ -206,7 +209,7 @@ struct SamplingWorkspace {
   }
   for (std::size_t row = 0; row < z.rows(); ++row) {
     const std::size_t count = mdp.successor_count[row];
-    if (count == 0) continue;
+    if (count == 0 || (count == 1 && mdp.probability[row * slots] == 0.0)) continue;  // none, or an exit
     IRL_RETURN_IF_ERROR(QuantiseWeights(mdp.probability.subspan(row * slots, count),
                                         workspace.transitions.subspan(row * slots, count)));
   }
@@ -241,9 +244,11 @@ inline std::int32_t SampleNext(const MdpView& mdp, const SamplingWorkspace& w, s
 
 }  // namespace detail
 
-/// Appends `count` trajectories of `length` fully observed steps of `agent` to `set`: s_0 from
-/// the prepared start distribution, a_t ~ pi(. | s_t), s_{t+1} ~ T(s_t, a_t, .). Draws from
-/// `rng` in that order, so a seed fixes the result on every target. O(count length A).
+/// Appends `count` trajectories of at most `length` fully observed steps of `agent` to `set`:
+/// s_0 from the prepared start distribution, a_t ~ pi(. | s_t), s_{t+1} ~ T(s_t, a_t, .). An
+/// episode that reaches a terminal state ends after its step there, so it may be shorter than
+/// `length`. Draws from `rng` in that order, so a seed fixes the result on every target.
+/// O(count length A).
 [[nodiscard]] inline Status SampleTrajectories(const MdpView& mdp, const SamplingWorkspace& workspace,
                                                int count, int length, Rng& rng,
                                                TrajectoryStorage& set, std::int32_t agent = 0) {
@@ -255,6 +260,7 @@ inline std::int32_t SampleNext(const MdpView& mdp, const SamplingWorkspace& w, s
     for (int t = 0; t < length; ++t) {
       const std::int32_t a = detail::SampleAction(mdp, workspace, s, rng);
       IRL_RETURN_IF_ERROR(set.Append(Step{s, a}));
+      if (mdp.IsTerminal(s)) break;
       s = detail::SampleNext(mdp, workspace, s, a, rng);
     }
   }
@@ -263,7 +269,8 @@ inline std::int32_t SampleNext(const MdpView& mdp, const SamplingWorkspace& w, s
 
 /// Policy projection by simulation: runs `rollouts` simulations of `horizon` steps from the
 /// prepared start distribution and writes occupancy[t * S + s], the share of rollouts in state s
-/// at step t. Used to predict where a watched agent will be. O(rollouts horizon A).
+/// at step t (a rollout that ends in a terminal state is counted nowhere after it). Used to
+/// predict where a watched agent will be. O(rollouts horizon A).
 [[nodiscard]] inline Status ProjectPolicyBySimulation(const MdpView& mdp,
                                                       const SamplingWorkspace& workspace,
                                                       int horizon, int rollouts, Rng& rng,
@@ -278,7 +285,7 @@ inline std::int32_t SampleNext(const MdpView& mdp, const SamplingWorkspace& w, s
     auto s = static_cast<std::int32_t>(SampleQuantised(workspace.initial.first(states), rng));
     for (int t = 0; t < horizon; ++t) {
       occupancy[static_cast<std::size_t>(t) * states + static_cast<std::size_t>(s)] += share;
-      if (t + 1 == horizon) break;
+      if (t + 1 == horizon || mdp.IsTerminal(s)) break;
       const std::int32_t a = detail::SampleAction(mdp, workspace, s, rng);
       s = detail::SampleNext(mdp, workspace, s, a, rng);
     }

@@ -191,22 +191,28 @@ inline void SoftSweep(const MdpView& mdp, const double* reward, const double* v_
 /// policy[(t * S + s) * A + a] for t = 0 .. horizon-1. `values` receives V_0. The gradient of
 /// sum_s mu0(s) V_0(s) with respect to reward weights is the expected (discounted) feature count
 /// of that policy from mu0, which makes V_0 the log-partition function of the MaxEnt dual.
-/// The discount may be 1. O(horizon S A K) plus horizon S A exponentials.
-/// Fails with kInvalidArgument (sizes, horizon < 1), kCapacityExceeded (workspace) or
-/// kNumericalFailure.
+/// If `entry` (horizon * S) is not empty, *entry_value receives sum_t sum_s entry[t * S + s]
+/// V_t(s), the log-partition function of episodes that start at several slices
+/// (DemonstrationStatistics::entry). The discount may be 1. O(horizon S A K) plus horizon S A
+/// exponentials. Fails with kInvalidArgument (sizes, horizon < 1), kCapacityExceeded (workspace)
+/// or kNumericalFailure.
 [[nodiscard]] inline Status SolveFiniteHorizonSoftValueIteration(const MdpView& mdp,
                                                                  std::span<const double> reward,
                                                                  int horizon, double discount,
                                                                  SoftValueIterationWorkspace& workspace,
                                                                  std::span<double> values,
-                                                                 std::span<double> policy) {
+                                                                 std::span<double> policy,
+                                                                 std::span<const double> entry = {},
+                                                                 double* entry_value = nullptr) {
   const auto states = static_cast<std::size_t>(mdp.num_states());
   const auto actions = static_cast<std::size_t>(mdp.num_actions());
   const std::size_t rows = mdp.sizes.rows();
   if (horizon < 1 || reward.size() != rows || values.size() != states ||
-      policy.size() != rows * static_cast<std::size_t>(horizon) || !(discount >= 0.0 && discount <= 1.0)) {
+      policy.size() != rows * static_cast<std::size_t>(horizon) || !(discount >= 0.0 && discount <= 1.0) ||
+      (!entry.empty() && (entry.size() != states * static_cast<std::size_t>(horizon) || entry_value == nullptr))) {
     return Status::kInvalidArgument;
   }
+  double entered = 0.0;
   if (workspace.next_values.size() < states || workspace.q.size() < rows) return Status::kCapacityExceeded;
   constexpr double kNegInf = -std::numeric_limits<double>::infinity();
   double* v = values.data();
@@ -230,11 +236,14 @@ inline void SoftSweep(const MdpView& mdp, const double* reward, const double* v_
       for (std::size_t row = first; row < first + actions; ++row) pi[row] *= inverse;
       workspace.next_values[s] = best + Log(total);
     }
+    const double* entering = entry.empty() ? nullptr : entry.data() + static_cast<std::size_t>(t) * states;
     for (std::size_t s = 0; s < states; ++s) {
       v[s] = workspace.next_values[s];
       if (!IsFinite(v[s])) return Status::kNumericalFailure;
+      if (entering != nullptr && entering[s] != 0.0) entered += entering[s] * v[s];
     }
   }
+  if (entry_value != nullptr) *entry_value = entered;
   return Status::kOk;
 }
 

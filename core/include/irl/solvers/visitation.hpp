@@ -244,4 +244,51 @@ inline void PushForward(const MdpView& mdp, std::span<const double> policy, cons
   return Status::kOk;
 }
 
+/// Expected feature counts of episodes that enter a time-indexed policy at several slices
+/// (DemonstrationStatistics::entry): with nu_0 = entry_0 and
+///   nu_k(s') = entry_k(s') + discount sum_s sum_a nu_{k-1}(s) pi_{k-1}(a | s) T(s, a, s'),
+///   counts_f = sum_k sum_s nu_k(s) sum_a pi_k(a | s) phi_f(s, a),
+/// so an episode that enters at slice k is weighted by discount^(j - k) at slice j, and a terminal
+/// state's mass flows nowhere. This is the gradient of sum_k sum_s entry_k(s) V_k(s) of
+/// SolveFiniteHorizonSoftValueIteration. `policy` has horizon * S * A entries and `entry`
+/// horizon * S. O(horizon S A (K + F)).
+[[nodiscard]] inline Status ExpectedFeatureCountsFromEntries(const MdpView& mdp, std::span<const double> policy,
+                                                            int horizon, std::span<const double> entry,
+                                                            double discount, VisitationWorkspace& workspace,
+                                                            std::span<double> counts) {
+  const auto states = static_cast<std::size_t>(mdp.num_states());
+  const auto actions = static_cast<std::size_t>(mdp.num_actions());
+  const auto features = static_cast<std::size_t>(mdp.num_features());
+  const std::size_t rows = mdp.sizes.rows();
+  const auto h = static_cast<std::size_t>(horizon);
+  if (horizon < 1 || policy.size() != rows * h || entry.size() != states * h || counts.size() != features ||
+      !(discount >= 0.0 && discount <= 1.0)) {
+    return Status::kInvalidArgument;
+  }
+  if (workspace.current.size() < states || workspace.next.size() < states) return Status::kCapacityExceeded;
+  double* nu = workspace.current.data();
+  double* pushed = workspace.next.data();
+  for (double& c : counts) c = 0.0;
+  for (std::size_t k = 0; k < h; ++k) {
+    const std::span<const double> pi = policy.subspan(k * rows, rows);
+    if (k == 0) {
+      for (std::size_t s = 0; s < states; ++s) nu[s] = entry[s];
+    } else {
+      detail::PushForward(mdp, policy.subspan((k - 1) * rows, rows), nu, pushed);
+      for (std::size_t s = 0; s < states; ++s) nu[s] = entry[k * states + s] + discount * pushed[s];
+    }
+    for (std::size_t s = 0, row = 0; s < states; ++s) {
+      for (std::size_t a = 0; a < actions; ++a, ++row) {
+        const double weight = nu[s] * pi[row];
+        if (weight == 0.0) continue;
+        for (std::size_t f = 0; f < features; ++f) counts[f] += weight * mdp.features[row * features + f];
+      }
+    }
+  }
+  for (const double c : counts) {
+    if (!IsFinite(c)) return Status::kNumericalFailure;
+  }
+  return Status::kOk;
+}
+
 }  // namespace irl

@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// MaxEnt IRL solved with L-BFGS on Ceres (ceres::GradientProblemSolver), the host layer's exact
-/// M-step. It minimises the same causal-MaxEnt dual as the core's SolveMaxEnt,
-///   L(theta) / W = (sum_s mu0(s) V_0(s; theta) - theta . phi-hat) / W,   W = TotalStepWeight,
-/// with its exact gradient from EvaluateMaxEntDual (Eq. 6.14), so the two solvers can be held
+/// M-step. It minimises the same objective as the core's SolveMaxEnt, the causal-MaxEnt dual
+/// per step with its L2 term (EvaluateMaxEntObjective: L(theta) / W + (l2 / 2) |theta|^2,
+/// W = TotalStepWeight), with its exact gradient (Eq. 6.14), so the two solvers can be held
 /// against each other. Where the dual has a finite minimiser (a stochastic expert) L-BFGS reaches
 /// it in a few dozen dual evaluations where adaptive exponentiated gradient needs hundreds.
 ///
@@ -30,6 +30,8 @@ struct MaxEntLbfgsOptions {
   /// Discount inside the learner's model, as MaxEntOptions::discount; must equal the discount
   /// passed to ComputeDemonstrationStatistics.
   double discount = 1.0;
+  /// Weight of the L2 term, as MaxEntOptions::l2.
+  double l2 = 0.0;
   /// Accepted L-BFGS steps at most (each costs one or a few dual evaluations in its line search).
   int max_iterations = 200;
   /// Converged when the max-norm of the scaled gradient (the largest per-step mismatch between
@@ -51,7 +53,7 @@ struct MaxEntLbfgsOptions {
   /// stops with Termination::kDeadline and the best weights so far.
   Deadline deadline{};
 
-  /// kInvalidOptions unless 0 <= discount <= 1, max_iterations >= 1, the tolerances are >= 0
+  /// kInvalidOptions unless 0 <= discount <= 1, l2 >= 0, max_iterations >= 1, the tolerances are >= 0
   /// and memory >= 1.
   [[nodiscard]] Status Validate() const;
 };
