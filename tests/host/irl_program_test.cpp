@@ -10,6 +10,7 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -175,6 +176,55 @@ TEST_F(IrlProgram, SampleFollowsTheOptimalPolicyAndHidesStates) {
   // Starts are uniform over the bottom row, so six starts almost surely include 21 or 22; with
   // this seed they do.
   EXPECT_GT(hidden, 0);
+}
+
+// A chain 0 -> 1 -> 2 whose last state ends the episode; action 1 stays where it is.
+constexpr const char* kChain =
+    "{\"format\": \"irl-mdp/1\", \"states\": 3, \"actions\": 2, \"discount\": 0.9, \"features\": 2,\n"
+    " \"transitions\": [[0, 0, 1, 1], [0, 1, 0, 1], [1, 0, 2, 1], [1, 1, 1, 1]],\n"
+    " \"feature_map\": [[2, 0, 0, 1], [2, 1, 0, 1], [0, 0, 1, -1], [0, 1, 1, -1], [1, 0, 1, -1], [1, 1, 1, -1]],\n"
+    " \"initial\": [1, 0, 0], \"terminal\": [2]}\n";
+
+TEST_F(IrlProgram, SampledEpisodesEndAtTerminalStatesAndTheSoftExpertVaries) {
+  Write(dir_ / "chain.json", kChain);
+  Write(dir_ / "chain_weights.json", "{\"weights\": [2, 0.5]}");
+  const std::string sample = "sample --mdp chain.json --weights chain_weights.json --trajectories 400 --length 6 --seed 5";
+  // The optimal expert moves right every time: three steps, the last in the terminal state.
+  const auto optimal = ParseDemonstrations(Ok(sample), "optimal");
+  ASSERT_TRUE(optimal.ok()) << optimal.error().Message();
+  for (std::int32_t i = 0; i < optimal->trajectories->size(); ++i) {
+    const std::span<const Step> steps = optimal->trajectories->Trajectory(i);
+    ASSERT_EQ(steps.size(), 3u);
+    EXPECT_EQ(steps[2].state, 2);
+  }
+  // The soft expert stays now and then, at the rate of the policy irl solve --soft prints.
+  const Json soft = Json::parse(Ok("solve --mdp chain.json --weights chain_weights.json --soft"));
+  const double p_right = soft["policy"][0][0].get<double>();
+  ASSERT_GT(p_right, 0.5);
+  ASSERT_LT(p_right, 0.95);
+  const auto varied = ParseDemonstrations(Ok(sample + " --expert soft"), "soft");
+  ASSERT_TRUE(varied.ok()) << varied.error().Message();
+  int at_zero = 0, right = 0, finished = 0;
+  std::set<std::size_t> lengths;
+  for (std::int32_t i = 0; i < varied->trajectories->size(); ++i) {
+    const std::span<const Step> steps = varied->trajectories->Trajectory(i);
+    lengths.insert(steps.size());
+    for (std::size_t t = 0; t < steps.size(); ++t) {
+      if (steps[t].state == 2) {
+        EXPECT_EQ(t + 1, steps.size()) << "a step after the terminal state";
+      }
+      if (steps[t].state == 0) {
+        ++at_zero;
+        right += steps[t].action == 0 ? 1 : 0;
+      }
+    }
+    finished += steps.back().state == 2 ? 1 : 0;
+  }
+  EXPECT_EQ(lengths.size(), 4u);  // 3 to 6 steps
+  EXPECT_GT(finished, 300);
+  EXPECT_LT(finished, 390);  // some are cut at 6 steps
+  EXPECT_NEAR(static_cast<double>(right) / at_zero, p_right, 0.04);
+  ExpectBadInput(sample + " --expert greedy", "irl: --expert: \"greedy\" is not one of optimal, soft");
 }
 
 TEST_F(IrlProgram, SampleIsReproducibleFromItsSeed) {
@@ -398,6 +448,11 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
        "irl: --m-step sgd: only maxent, maxent-drop and the hdem algorithms have a choice of M-step"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step lbfgs",
        "irl: --m-step lbfgs: only maxent, maxent-drop and the hdem algorithms have a choice of M-step"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --l2 0.01",
+       "irl: --l2: irl-star has no L2 term (its policy is the optimal one of the weights, which does not change "
+       "with their scale); it applies to maxent, maxent-drop and the hdem algorithms"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --l2 -1",
+       "irl: --l2: must be 0 or a positive number"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --m-step sgd",
        "irl: --m-step sgd: maxent minimises the MaxEnt dual with aeg or lbfgs; the sgd M-steps are for the hdem "
        "algorithms"},

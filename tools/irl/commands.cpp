@@ -163,6 +163,29 @@ std::uint64_t ParseSeed(const std::string& text) {
   return value;
 }
 
+/// The soft (maximum-entropy) policy of `reward`: pi(a | s) proportional to exp Q_soft(s, a),
+/// from discounted soft value iteration, with its values.
+struct SoftSolution {
+  std::vector<double> values;
+  std::vector<double> policy;  ///< S * A
+  SoftValueIterationSummary summary;
+};
+
+SoftSolution SolveSoft(const MdpView& mdp, std::span<const double> reward, const std::string& weights_path) {
+  SoftSolution solution;
+  HostArena memory(SoftValueIterationWorkspace::Bytes(mdp.num_states(), mdp.num_actions()));
+  SoftValueIterationWorkspace workspace;
+  Expect(workspace.Create(memory.arena(), mdp.num_states(), mdp.num_actions()), "allocating soft value iteration");
+  solution.values.resize(static_cast<std::size_t>(mdp.num_states()));
+  solution.policy.resize(mdp.sizes.rows());
+  ExpectSolved(SolveSoftValueIteration(mdp, reward, SoftValueIterationOptions{}, workspace, solution.values,
+                                       solution.policy, &solution.summary),
+               "soft value iteration", weights_path);
+  RequireFinite(solution.values, "soft value iteration", weights_path);
+  RequireFinite(solution.policy, "soft value iteration", weights_path);
+  return solution;
+}
+
 void RunSolve(const SolveOptions& options) {
   const Progress progress("solve", options.verbosity.quiet, options.verbosity.progress_interval);
   const std::unique_ptr<HostMdp> model = LoadMdp(options.mdp);
@@ -172,23 +195,13 @@ void RunSolve(const SolveOptions& options) {
   const std::vector<double> reward = Reward(mdp, weights, options.weights);
 
   host::Policy policy;
-  std::vector<double> values(static_cast<std::size_t>(mdp.num_states()));
   if (options.soft) {
-    HostArena memory(SoftValueIterationWorkspace::Bytes(mdp.num_states(), mdp.num_actions()));
-    SoftValueIterationWorkspace workspace;
-    Expect(workspace.Create(memory.arena(), mdp.num_states(), mdp.num_actions()),
-           "allocating soft value iteration");
+    SoftSolution solution = SolveSoft(mdp, reward, options.weights);
     policy.num_actions = mdp.num_actions();
-    policy.probabilities.resize(mdp.sizes.rows());
-    SoftValueIterationSummary summary;
-    ExpectSolved(SolveSoftValueIteration(mdp, reward, SoftValueIterationOptions{}, workspace, values,
-                                         policy.probabilities, &summary),
-                 "soft value iteration", options.weights);
-    RequireFinite(values, "soft value iteration", options.weights);
-    RequireFinite(policy.probabilities, "soft value iteration", options.weights);
-    Emit(host::FormatPolicy(policy, values), options.out);
-    ReportSweeps(progress, "soft value iteration", summary.iterations, summary.termination,
-                 summary.final_change);
+    policy.probabilities = std::move(solution.policy);
+    Emit(host::FormatPolicy(policy, solution.values), options.out);
+    ReportSweeps(progress, "soft value iteration", solution.summary.iterations, solution.summary.termination,
+                 solution.summary.final_change);
     return;
   }
   HardSolution solution = SolveHard(mdp, reward, options.weights);
@@ -223,9 +236,17 @@ void RunSample(const SampleOptions& options) {
     hidden[static_cast<std::size_t>(s)] = 1;
   }
 
-  const HardSolution solution = SolveHard(mdp, Reward(mdp, weights, options.weights), options.weights);
+  if (options.expert != "optimal" && options.expert != "soft") {
+    throw BadInput("--expert: \"" + options.expert.substr(0, 40) + "\" is not one of optimal, soft");
+  }
+  const std::vector<double> reward = Reward(mdp, weights, options.weights);
   std::vector<double> policy(mdp.sizes.rows());
-  Expect(DeterministicToStochastic(mdp, solution.policy, policy), "converting the optimal policy");
+  if (options.expert == "soft") {
+    policy = SolveSoft(mdp, reward, options.weights).policy;
+  } else {
+    const HardSolution solution = SolveHard(mdp, reward, options.weights);
+    Expect(DeterministicToStochastic(mdp, solution.policy, policy), "converting the optimal policy");
+  }
   HostArena memory(SamplingWorkspace::Bytes(mdp.sizes));
   SamplingWorkspace workspace;
   Expect(workspace.Create(memory.arena(), mdp.sizes), "allocating the sampler");
@@ -243,13 +264,20 @@ void RunSample(const SampleOptions& options) {
     progress.Report("sampled " + std::to_string(done) + " of " + std::to_string(options.trajectories) +
                     " trajectories");
   }
+  int finished = 0;
+  for (std::int32_t i = 0; i < trajectories.size(); ++i) {
+    finished += mdp.IsTerminal(trajectories.Trajectory(i).back().state) ? 1 : 0;
+  }
   Expect(OccludeStates(hidden, trajectories), "hiding states");
   const std::string text = host::FormatDemonstrations(trajectories);
-  progress.Report("formatted " + std::to_string(steps) + " steps as CSV");
+  progress.Report("formatted " + std::to_string(trajectories.total_steps()) + " steps as CSV");
   Emit(text, options.out);
   progress.Summary(std::to_string(options.trajectories) + (options.trajectories == 1 ? " trajectory" : " trajectories") +
-                   " of " + std::to_string(options.length) + " steps, seed " + std::to_string(options.seed) + ", " +
-                   std::to_string(options.hide_states.size()) + " hidden states");
+                   " of at most " + std::to_string(options.length) + " steps from the " + options.expert +
+                   " expert (" + std::to_string(finished) + " ended in a terminal state, " +
+                   std::to_string(trajectories.total_steps()) + " steps in all), seed " +
+                   std::to_string(options.seed) + ", " + std::to_string(options.hide_states.size()) +
+                   " hidden states");
 }
 
 void RunEvaluate(const EvaluateOptions& options) {
@@ -429,6 +457,11 @@ void RunLearn(const LearnOptions& options) {
   }
   if (!(options.max_seconds >= 0.0)) throw BadInput("--max-seconds: must be 0 (no limit) or positive");
   if (options.restarts < 1) throw BadInput("--restarts: " + std::to_string(options.restarts) + " must be at least 1");
+  if (!(options.l2 >= 0.0 && std::isfinite(options.l2))) throw BadInput("--l2: must be 0 or a positive number");
+  if (options.l2_given && options.algorithm == "irl-star") {
+    throw BadInput("--l2: irl-star has no L2 term (its policy is the optimal one of the weights, which does not "
+                   "change with their scale); it applies to maxent, maxent-drop and the hdem algorithms");
+  }
 
   Progress progress("learn", options.verbosity.quiet, options.verbosity.progress_interval);
   const std::unique_ptr<HostMdp> model = LoadMdp(options.mdp);
@@ -498,6 +531,7 @@ void RunLearn(const LearnOptions& options) {
     if (lbfgs) {
       host::MaxEntLbfgsOptions solver;
       solver.deadline = deadline;
+      solver.l2 = options.l2;
       host::MaxEntLbfgsSummary summary;
       Expect(host::SolveMaxEntLbfgs(mdp, stats, solver, workspace, learned.weights, &summary), "MaxEnt IRL (L-BFGS)");
       learned.termination = summary.termination;
@@ -505,6 +539,7 @@ void RunLearn(const LearnOptions& options) {
     } else {
       MaxEntOptions solver;
       solver.optimizer.deadline = deadline;
+      solver.l2 = options.l2;
       OptimizerSummary summary;
       Expect(SolveMaxEnt(mdp, stats, solver, workspace, learned.weights, &summary), "MaxEnt IRL");
       learned.termination = summary.termination;
@@ -534,6 +569,7 @@ void RunLearn(const LearnOptions& options) {
     em.deadline = deadline;
     em.hidden_candidates = candidates;
     em.m_step_method = m_step;
+    em.m_step.l2 = options.l2;
     em.stochastic.policy = sgd_policy;
     if (options.algorithm == "hdem-enumerate") em.e_step = EStepMethod::kEnumeration;
     if (options.algorithm == "hdem-exact") em.e_step = EStepMethod::kForwardBackward;

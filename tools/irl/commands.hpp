@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "irl/learning/maxent.hpp"
+
 namespace irl::tools {
 
 /// Input that cannot be used: a flag, a file or a combination of them. The message is one line
@@ -48,9 +50,10 @@ struct SampleOptions {
   std::string weights;
   std::string out;
   int trajectories = 0;
-  int length = 0;
+  int length = 0;  ///< steps per trajectory at most: an episode ends at a terminal state
   std::uint64_t seed = 0;
   std::vector<int> hide_states;
+  std::string expert = "optimal";  ///< optimal (value iteration) or soft (irl solve --soft's policy)
 };
 
 struct EvaluateOptions {
@@ -72,6 +75,8 @@ struct LearnOptions {
   std::uint64_t seed = 1;
   double max_seconds = 0.0;       ///< 0: no limit
   int restarts = 1;
+  double l2 = MaxEntOptions{}.l2;  ///< weight of the L2 term on the per-step dual (maxent and hdem)
+  bool l2_given = false;           ///< --l2 was on the command line
   std::vector<int> hidden_states;  ///< where a hidden agent can be (Hidden Data EM); empty: anywhere
   std::string out;
 };

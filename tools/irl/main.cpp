@@ -74,11 +74,16 @@ int Run(int argc, char** argv) {
 
   irl::tools::SampleOptions sample;
   CLI::App* sample_cmd = app.add_subcommand(
-      "sample", "Demonstrations CSV sampled from the optimal policy, with some states hidden.");
+      "sample", "Demonstrations CSV sampled from the optimal or the soft policy, with some states hidden.");
   sample_cmd->add_option("--mdp", sample.mdp, "MDP file (irl-mdp/1 JSON)")->required();
   sample_cmd->add_option("--weights", sample.weights, "true reward weights file")->required();
   sample_cmd->add_option("--trajectories", sample.trajectories, "number of trajectories (at least 1)")->required();
-  sample_cmd->add_option("--length", sample.length, "steps per trajectory (at least 1)")->required();
+  sample_cmd->add_option("--length", sample.length,
+                         "steps per trajectory (at least 1); an episode that reaches a terminal state ends there")
+      ->required();
+  sample_cmd->add_option("--expert", sample.expert,
+                         "whose actions: optimal (the optimal policy's, default) or soft (drawn from the maximum-"
+                         "entropy policy that irl solve --soft prints, as a person's would vary)");
   std::string seed;
   sample_cmd->add_option("--seed", seed, "seed of the generator, an integer in [0, 2^64); the same seed gives the same file")
       ->required();
@@ -140,6 +145,11 @@ int Run(int argc, char** argv) {
   learn_cmd->add_option("--max-seconds", learn.max_seconds,
                         "stop at this time and return the best weights so far (termination \"deadline\"); 0: no limit");
   learn_cmd->add_option("--restarts", learn.restarts, "Hidden Data EM runs from random weights; the highest-entropy is kept");
+  learn_cmd->add_option("--l2", learn.l2,
+                        "weight of the L2 term (l2 / 2) |w|^2 on the per-step MaxEnt dual (maxent, maxent-drop, the "
+                        "hdem algorithms): a Gaussian prior that keeps the weights finite when the demonstrations "
+                        "come from a deterministic expert")
+      ->capture_default_str();
   learn_cmd->add_option("--hidden-states", learn.hidden_states,
                         "comma-separated states where a hidden agent can be (the occluded states); IRL* observes the rest")
       ->delimiter(',');
@@ -230,6 +240,7 @@ int Run(int argc, char** argv) {
   if (evaluate_cmd->parsed()) irl::tools::RunEvaluate(evaluate);
   if (learn_cmd->parsed()) {
     learn.seed = irl::tools::ParseSeed(learn_seed);
+    learn.l2_given = learn_cmd->count("--l2") > 0;
     irl::tools::RunLearn(learn);
   }
   if (transitions_cmd->parsed()) irl::tools::RunLearnTransitions(transitions);
