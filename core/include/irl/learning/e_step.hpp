@@ -122,6 +122,19 @@ inline std::span<const double> PolicyAt(const MdpView& mdp, std::span<const doub
   return policy.subspan(PolicySlice(policy.size() / rows, to_go, t) * rows, rows);
 }
 
+/// The forward recursion's transition step, shared by the exact E-step and Gibbs' block draws:
+/// message(s') = sum over rows (s, a) of alpha(s, a) T(s, a, s'), alpha over S * A. O(S A K).
+inline void PushStateActionMass(const MdpView& mdp, const double* alpha, std::span<double> message) {
+  const auto slots = static_cast<std::size_t>(mdp.max_successors());
+  for (double& m : message) m = 0.0;
+  for (std::size_t row = 0; row < mdp.sizes.rows(); ++row) {
+    if (alpha[row] == 0.0) continue;
+    for (std::size_t k = 0; k < mdp.successor_count[row]; ++k) {
+      message[static_cast<std::size_t>(mdp.next[row * slots + k])] += alpha[row] * mdp.probability[row * slots + k];
+    }
+  }
+}
+
 /// Prior weight of s_0 = s for a trajectory whose first step is `first` (EStepModel::start).
 inline double StartWeight(std::span<const double> mu0, const Step& first, std::size_t s) {
   return first.state_observed() ? 1.0 : mu0[s];
@@ -335,15 +348,7 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t to_go,
       if (t == 0) {
         for (std::size_t s = 0; s < states; ++s) w.message[s] = detail::StartWeight(mu0, y[0], s);
       } else {
-        const double* previous = w.alpha.data() + (t - 1) * rows;
-        for (std::size_t s = 0; s < states; ++s) w.message[s] = 0.0;
-        for (std::size_t row = 0; row < rows; ++row) {
-          if (previous[row] == 0.0) continue;
-          for (std::size_t k = 0; k < mdp.successor_count[row]; ++k) {
-            w.message[static_cast<std::size_t>(mdp.next[row * slots + k])] +=
-                previous[row] * mdp.probability[row * slots + k];
-          }
-        }
+        detail::PushStateActionMass(mdp, w.alpha.data() + (t - 1) * rows, w.message.first(states));
       }
       double total = 0.0;
       for (std::size_t s = 0; s < states; ++s) {

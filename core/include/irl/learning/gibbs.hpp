@@ -17,9 +17,17 @@
 /// on every target. (`kFloat` draws from the same weights with a floating-point inverse CDF, for
 /// comparison only.)
 ///
-/// Each chain starts from an exact posterior draw (forward filtering, backward sampling over
-/// the whole trajectory) rather than from forward sampling as in the dissertation, so that no
-/// chain starts from an impossible completion.
+/// Start (`GibbsStart`). By default each chain starts, as the dissertation's, from a completion
+/// drawn forward from the current policy given the observed steps: s_t from T(s_{t-1}, a_{t-1}, .)
+/// and a_t from pi_t(. | s_t), each restricted to what the observation allows and weighted by
+/// the link to the next step when that step's state is observed (one step of look-ahead, so that
+/// a draw seldom runs into an observed state it cannot reach). A draw that still reaches a dead
+/// end is drawn again, up to `forward_attempts` times; a trajectory whose draws all fail starts
+/// from an exact posterior draw instead, and `GibbsSummary::exact_starts` counts them. The
+/// forward start is not a posterior draw, so burn-in and the moves are what bring the chain to
+/// the posterior. `kExactDraw` starts every chain from an exact posterior draw (forward
+/// filtering, backward sampling over the whole trajectory): the chain then starts in its
+/// stationary distribution, and the moves only decorrelate.
 ///
 /// Stopping rule (section 6.3): a chain runs until the running mean of the sampled feature
 /// counts has moved by less than `tolerance` (max-norm, relative to 1 + |mean|) at each of the
@@ -43,6 +51,11 @@ namespace irl {
 
 enum class GibbsSampler : std::uint8_t { kGibbs, kBlocked, kMultiStepBlocked };
 enum class DrawArithmetic : std::uint8_t { kInteger, kFloat };
+/// How each chain's first completion is drawn (see the file comment).
+enum class GibbsStart : std::uint8_t {
+  kForward,    ///< forward from the policy given the observed steps, as the dissertation
+  kExactDraw,  ///< an exact posterior draw by forward filtering and backward sampling
+};
 
 struct GibbsOptions {
   GibbsSampler sampler = GibbsSampler::kBlocked;
@@ -54,11 +67,16 @@ struct GibbsOptions {
   int max_chains = 10;         ///< chains in the mean of means
   double tolerance = 1e-3;
   std::uint64_t seed = 1;
+  GibbsStart start = GibbsStart::kForward;
+  int forward_attempts = 100;  ///< forward draws of a trajectory before its exact start
+  /// false keeps every chain at its starting completion: a diagnostic that shows what the moves
+  /// contribute (the estimate is then the start's distribution, not the posterior).
+  bool moves = true;
   Deadline deadline{};
 
   [[nodiscard]] Status Validate() const {
     const bool ok = block_length >= 1 && burn_in >= 0 && steady_samples >= 1 && max_samples >= steady_samples &&
-                    max_chains >= 1 && tolerance >= 0.0;
+                    max_chains >= 1 && tolerance >= 0.0 && forward_attempts >= 1;
     return ok ? Status::kOk : Status::kInvalidOptions;
   }
 };
@@ -67,6 +85,8 @@ struct GibbsSummary {
   int chains = 0;
   int samples = 0;          ///< kept samples over all chains
   std::uint64_t node_draws = 0;  ///< hidden states and actions drawn (a block counts each of its nodes)
+  /// Chain starts of one trajectory that fell back to an exact draw (GibbsStart::kForward only).
+  int exact_starts = 0;
   Termination termination = Termination::kIterationLimit;
 };
 
@@ -216,12 +236,12 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
 }  // namespace detail
 
 /// Runs the sampled E-step and fills `out` like the exact E-steps (log_likelihood is set to 0:
-/// a chain does not estimate it). The chain starts from a forward-sampled completion. A deadline
-/// that passes before the first kept sample leaves one sample, the chain's current completion
-/// (an exact posterior draw followed by burn-in moves, which keep the posterior), with
-/// Termination::kDeadline and samples 1. Fails with
-/// kInvalidOptions, kInvalidArgument, kCapacityExceeded, or kNumericalFailure when some
-/// observation has probability 0 under the model.
+/// a chain does not estimate it). Each chain starts as `options.start` says (see the file
+/// comment), then burns in and samples. A deadline that passes before the first kept sample
+/// leaves one sample, the chain's current completion (its start after the burn-in moves), with
+/// Termination::kDeadline and samples 1. Fails with kInvalidOptions, kInvalidArgument,
+/// kCapacityExceeded, or kNumericalFailure when some observation has probability 0 under the
+/// model.
 [[nodiscard]] inline Status ExpectationByGibbs(const MdpView& mdp, const TrajectoryStorage& set,
                                                const EStepModel& model, const GibbsOptions& options,
                                                GibbsWorkspace& w, EStepOutput& out, GibbsSummary* summary) {
@@ -313,21 +333,12 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
   // `bind_end`: weigh the link to the state at e even when that state is hidden (false for the
   // initial draw, where the state at e is not yet drawn).
   auto draw_block = [&](const detail::ChainView& c, std::size_t b, std::size_t e, bool bind_end) {
-    const auto slots = static_cast<std::size_t>(mdp.max_successors());
     for (std::size_t t = b; t < e; ++t) {
       double* alpha = w.block_alpha.data() + (t - b) * rows;
       if (t == b) {
         for (std::size_t s = 0; s < states; ++s) w.block_message[s] = c.Incoming(t, static_cast<std::int32_t>(s));
       } else {
-        const double* previous = alpha - rows;
-        for (std::size_t s = 0; s < states; ++s) w.block_message[s] = 0.0;
-        for (std::size_t row = 0; row < rows; ++row) {
-          if (previous[row] == 0.0) continue;
-          for (std::size_t k = 0; k < mdp.successor_count[row]; ++k) {
-            w.block_message[static_cast<std::size_t>(mdp.next[row * slots + k])] +=
-                previous[row] * mdp.probability[row * slots + k];
-          }
-        }
+        detail::PushStateActionMass(mdp, alpha - rows, w.block_message.first(states));
       }
       double total = 0.0;
       for (std::size_t row = 0; row < rows; ++row) {
@@ -366,6 +377,75 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
     return true;
   };
 
+  // Draws trajectory c's hidden values forward from the policy given its observed steps (see
+  // the file comment); false at a dead end, with the completion partly drawn.
+  auto draw_forward = [&](const detail::ChainView& c) {
+    const std::size_t length = c.current.size();
+    for (std::size_t t = 0; t < length; ++t) {
+      const Step& y = c.observed[t];
+      const bool last = t + 1 == length;
+      const bool next_seen = !last && c.observed[t + 1].state_observed();
+      // The weight of (s, a) at t from what follows: the link to an observed next state, or
+      // 0 for an exit when the trajectory goes on.
+      auto ahead = [&](std::int32_t s, std::int32_t a) {
+        if (last) return 1.0;
+        if (next_seen) return mdp.Transition(s, a, c.observed[t + 1].state);
+        return mdp.IsExit(s, a) ? 0.0 : 1.0;
+      };
+      auto action_mass = [&](std::int32_t s) {
+        double m = 0.0;
+        for (std::int32_t a = 0; a < actions; ++a) {
+          if (mdp.IsApplicable(s, a) && (!y.action_observed() || a == y.action)) m += c.Pi(t, s, a) * ahead(s, a);
+        }
+        return m;
+      };
+      if (!y.state_observed()) {
+        const std::size_t n = detail::CandidateStates(c, t, w.candidates);
+        for (std::size_t j = 0; j < n; ++j) {
+          const std::int32_t s = w.candidates[j];
+          w.weights[j] = c.Incoming(t, s) * action_mass(s);
+        }
+        ++sum.node_draws;
+        const int k = detail::DrawWeighted(w.weights, n, options.arithmetic, w.thresholds, w.rng);
+        if (k < 0) return false;
+        c.current[t].state = w.candidates[static_cast<std::size_t>(k)];
+      } else if (t > 0 && c.Incoming(t, y.state) == 0.0) {
+        return false;
+      }
+      const std::int32_t s = c.current[t].state;
+      if (!y.action_observed()) {
+        for (std::int32_t a = 0; a < actions; ++a) {
+          w.weights[static_cast<std::size_t>(a)] = mdp.IsApplicable(s, a) ? c.Pi(t, s, a) * ahead(s, a) : 0.0;
+        }
+        ++sum.node_draws;
+        const int k = detail::DrawWeighted(w.weights, static_cast<std::size_t>(actions), options.arithmetic,
+                                           w.thresholds, w.rng);
+        if (k < 0) return false;
+        c.current[t].action = k;
+      } else if (ahead(s, y.action) == 0.0) {
+        return false;
+      }
+    }
+    return true;
+  };
+  // Draws every chain's first completion (GibbsStart); false if some observation is impossible.
+  auto start_chain = [&]() {
+    for (std::int32_t i = 0; i < set.size(); ++i) {
+      const detail::ChainView c = chain(i);
+      bool any_hidden = false;
+      for (const Step& y : c.observed) any_hidden = any_hidden || !y.state_observed() || !y.action_observed();
+      if (!any_hidden) continue;
+      if (options.start == GibbsStart::kForward) {
+        bool drawn = false;
+        for (int attempt = 0; attempt < options.forward_attempts && !drawn; ++attempt) drawn = draw_forward(c);
+        if (drawn) continue;
+        ++sum.exact_starts;
+      }
+      if (!draw_block(c, 0, c.current.size(), false)) return false;
+    }
+    return true;
+  };
+
   // Placeholders for the hidden values; the first sweep replaces them.
   for (std::int32_t i = 0; i < set.size(); ++i) {
     const detail::ChainView c = chain(i);
@@ -384,17 +464,18 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
     }
   }
   std::size_t sweeps = 0;
-  auto sweep = [&](bool initial) {
+  // One sweep of moves over every hidden node; false if some observation is impossible.
+  auto sweep = [&]() {
     ++sweeps;
+    if (!options.moves) return true;
     for (std::int32_t i = 0; i < set.size(); ++i) {
       const detail::ChainView c = chain(i);
       const std::size_t length = c.current.size();
-      const bool blocks = initial || options.sampler == GibbsSampler::kMultiStepBlocked;
-      if (blocks) {
-        const auto block = static_cast<std::size_t>(initial ? w.block_capacity : options.block_length);
+      if (options.sampler == GibbsSampler::kMultiStepBlocked) {
+        const auto block = static_cast<std::size_t>(options.block_length);
         // Block boundaries shift by one step each sweep so that no pair of neighbouring steps
         // is always split between two blocks.
-        const std::size_t shift = initial ? 0 : sweeps % block;
+        const std::size_t shift = sweeps % block;
         for (std::size_t b = 0; b < length;) {
           const std::size_t first_end = shift == 0 ? block : shift;
           const std::size_t e = b + (b == 0 ? first_end : block) < length ? b + (b == 0 ? first_end : block) : length;
@@ -402,7 +483,7 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
           for (std::size_t t = b; t < e; ++t) {
             any_hidden = any_hidden || !c.observed[t].state_observed() || !c.observed[t].action_observed();
           }
-          if (any_hidden && !draw_block(c, b, e, !initial)) return false;
+          if (any_hidden && !draw_block(c, b, e, true)) return false;
           b = e;
         }
         continue;
@@ -444,11 +525,6 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
     }
   };
 
-  // The first sweep draws each trajectory's hidden values jointly by forward filtering and
-  // backward sampling over its whole length (an exact posterior draw, so the chain starts in its
-  // stationary distribution and never from an impossible completion); if that fails, some
-  // observation is impossible under the model.
-  if (!sweep(true)) return Status::kNumericalFailure;
   for (double& m : w.marginal_counts) m = 0.0;
   for (double& m : w.start_counts) m = 0.0;
   for (std::size_t f = 0; f < features; ++f) w.mean_of_means[f] = 0.0;
@@ -456,12 +532,12 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
   bool stop = false;
   sum.termination = Termination::kIterationLimit;
   for (int chain_index = 0; chain_index < options.max_chains && !stop; ++chain_index) {
-    // Each chain starts from a fresh exact draw: in sparse MDPs single-site and short-block
-    // moves cannot always cross between completions (the chain is then not ergodic), and the
-    // mean of means over independently started chains still converges to the expectation.
-    if (chain_index > 0 && !sweep(true)) return Status::kNumericalFailure;
+    // Each chain starts afresh: in sparse MDPs single-site and short-block moves cannot always
+    // cross between completions (the chain is then not ergodic), and the mean of means over
+    // independently started chains averages over where they start.
+    if (!start_chain()) return Status::kNumericalFailure;
     for (int b = 0; b < options.burn_in; ++b) {
-      if (!sweep(false)) return Status::kNumericalFailure;
+      if (!sweep()) return Status::kNumericalFailure;
     }
     for (std::size_t f = 0; f < features; ++f) w.chain_mean[f] = 0.0;
     int steady = 0;
@@ -472,7 +548,7 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
         stop = true;
         break;
       }
-      if (!sweep(false)) return Status::kNumericalFailure;
+      if (!sweep()) return Status::kNumericalFailure;
       accumulate(true);
       ++n;
       ++kept;
