@@ -247,5 +247,56 @@ TEST(EpisodesOfTheirOwnLength, WithoutTheL2TermTheGoalWeightRunsAway) {
   EXPECT_LT(Score(run.grid, weights).lba, 0.9);
 }
 
+// Demonstrations of a deterministic (optimal) expert with two of six states hidden: the counts
+// to match lie where no soft-max policy reaches them. EM reports it (weights at the cap), the
+// L2 term keeps the weights finite, and the kept restart's log-likelihood and entropy are those
+// of an E-step at its own final weights.
+TEST(HiddenDataEmOnDeterministicExperts, ReportsTheCapAndTheL2TermKeepsTheWeightsFinite) {
+  auto p = testing::MakeRandomProblem(44);
+  const MdpView mdp = p.mdp();
+  auto demos = testing::SampleExpert(p, 10, 10, 64);
+  std::vector<std::uint8_t> hidden(6, 0);
+  hidden[1] = hidden[4] = 1;
+  ASSERT_EQ(OccludeStates(hidden, *demos), Status::kOk);
+  ArenaBuffer buffer(HiddenDataEmWorkspace::Bytes(mdp.sizes, 10) + EStepWorkspace::Bytes(mdp.sizes, 10) +
+                     DemonstrationStatistics::Bytes(mdp.sizes, 10));
+  HiddenDataEmWorkspace w;
+  EStepWorkspace ew;
+  DemonstrationStatistics stats;
+  ASSERT_EQ(w.Create(buffer.arena, mdp.sizes, 10), Status::kOk);
+  ASSERT_EQ(ew.Create(buffer.arena, mdp.sizes, 10), Status::kOk);
+  ASSERT_EQ(stats.Create(buffer.arena, mdp.sizes, 10), Status::kOk);
+  for (const double l2 : {0.0, 1e-2}) {
+    SCOPED_TRACE(::testing::Message() << "l2 " << l2);
+    HiddenDataEmOptions options;
+    options.hidden_candidates = hidden;
+    options.restarts = 3;
+    options.m_step.l2 = l2;
+    std::vector<double> theta(4);
+    HiddenDataEmSummary summary;
+    ASSERT_EQ(SolveHiddenDataEm(mdp, *demos, options, w, theta, &summary), Status::kOk);
+    double largest = 0.0;
+    for (const double x : theta) largest = std::fmax(largest, std::abs(x));
+    if (l2 == 0.0) {
+      EXPECT_GT(summary.weights_at_cap, 0);
+      EXPECT_GT(largest, 9000.0);
+    } else {
+      EXPECT_EQ(summary.weights_at_cap, 0);
+      EXPECT_LT(largest, 50.0);
+    }
+    // An E-step under the kept weights' policy (left in the workspace) gives the summary's
+    // log-likelihood and, with the dual, its entropy.
+    EStepModel model;
+    model.policy = w.maxent.Policy(mdp, 10);
+    model.hidden_candidates = hidden;
+    EStepOutput out{&stats, {}};
+    ASSERT_EQ(ExpectationByForwardBackward(mdp, *demos, model, ew, out), Status::kOk);
+    EXPECT_EQ(out.log_likelihood, summary.log_likelihood);
+    double entropy = 0.0;
+    ASSERT_EQ(EvaluateMaxEntDual(mdp, stats, 1.0, theta, w.maxent, &entropy, {}), Status::kOk);
+    EXPECT_EQ(entropy, summary.best_entropy);
+  }
+}
+
 }  // namespace
 }  // namespace irl

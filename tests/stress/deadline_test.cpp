@@ -396,7 +396,9 @@ TEST_F(DeadlineHiddenDataEm, StopsBetweenEmIterationsWithTheLastCompleteIterate)
   HiddenDataEmSummary rerun_summary;
   ASSERT_EQ(Run(fixed, rerun, &rerun_summary), Status::kOk);
   ExpectIdentical(theta, rerun);
-  EXPECT_EQ(summary.best_entropy, rerun_summary.best_entropy);
+  // The rerun, which ended on its own, judges its weights with one more E-step at them; the cut
+  // run had no time for it, so its entropy is against the E-step before its last M-step.
+  EXPECT_NE(summary.best_entropy, rerun_summary.best_entropy);
 }
 
 TEST_F(DeadlineHiddenDataEm, ADeadlineAtTheStartOfAnMStepIsNotMistakenForConvergence) {
@@ -452,10 +454,11 @@ TEST_F(DeadlineHiddenDataEm, ADeadlineInsideAnMStepKeepsThatMStepsBestPoint) {
 TEST_F(DeadlineHiddenDataEm, ARestartCutInsideAnEStepDoesNotDisplaceACompleteOne) {
   // Gibbs E-step of exactly 2 chains x 5 samples (no tolerance can end it), one reading each,
   // and the 4-iteration AEG M-step: 1 + 10 + 4 = 15 readings per EM iteration, 2 iterations per
-  // restart. Restart 1 takes readings 1-30; restart 2's first iteration 31-45; reading 46 opens
-  // its second, 47 is that E-step's first sample and 48 stops it. Restart 2 has then run (its
-  // weights are its first iteration's), but its entropy would come from one sample's
-  // statistics, so restart 1 stays the kept solution.
+  // restart, then 10 for the E-step at the restart's final weights. Restart 1 takes readings
+  // 1-40; restart 2's first iteration 41-55; reading 56 opens its second, 57 is that E-step's
+  // first sample and 58 stops it. Restart 2 has then run (its weights are its first
+  // iteration's), but its entropy would come from one sample's statistics, so restart 1 stays
+  // the kept solution.
   auto options_for = [](int restarts) {
     HiddenDataEmOptions options = FixedWorkEm();
     options.e_step = EStepMethod::kGibbs;
@@ -472,12 +475,12 @@ TEST_F(DeadlineHiddenDataEm, ARestartCutInsideAnEStepDoesNotDisplaceACompleteOne
   };
   TickClock clock;
   HiddenDataEmOptions options = options_for(2);
-  options.deadline = clock.After(48);
+  options.deadline = clock.After(58);
   std::vector<double> theta;
   HiddenDataEmSummary summary;
   ASSERT_EQ(Run(options, theta, &summary), Status::kOk);
   EXPECT_EQ(summary.termination, Termination::kDeadline);
-  EXPECT_EQ(clock.reads, 48);
+  EXPECT_EQ(clock.reads, 58);
   EXPECT_EQ(clock.ExpiredReadings(), 1);
   EXPECT_EQ(summary.restarts_run, 2);
   EXPECT_EQ(summary.iterations, 3);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -390,7 +391,17 @@ struct Learned {
   std::vector<double> weights;
   Termination termination = Termination::kIterationLimit;
   int iterations = 0;
+  int weights_at_cap = 0;       ///< weights at the optimiser's magnitude bound
+  double cap = 0.0;             ///< that bound
+  std::string extra;            ///< further JSON members, each ", \"name\": value"
 };
+
+/// How many of `weights` lie at the bound `cap` (within 0.1 %).
+int CountAtCap(const std::vector<double>& weights, double cap) {
+  int n = 0;
+  for (const double w : weights) n += std::fabs(w) >= 0.999 * cap ? 1 : 0;
+  return n;
+}
 
 /// Reports Hidden Data EM's iterations (EmIterationObserver) as progress lines.
 struct EmReporter {
@@ -536,6 +547,7 @@ void RunLearn(const LearnOptions& options) {
       Expect(host::SolveMaxEntLbfgs(mdp, stats, solver, workspace, learned.weights, &summary), "MaxEnt IRL (L-BFGS)");
       learned.termination = summary.termination;
       learned.iterations = summary.iterations;
+      learned.cap = std::numeric_limits<double>::infinity();
     } else {
       MaxEntOptions solver;
       solver.optimizer.deadline = deadline;
@@ -544,6 +556,7 @@ void RunLearn(const LearnOptions& options) {
       Expect(SolveMaxEnt(mdp, stats, solver, workspace, learned.weights, &summary), "MaxEnt IRL");
       learned.termination = summary.termination;
       learned.iterations = summary.iterations;
+      learned.cap = solver.optimizer.max_magnitude;
     }
   } else if (options.algorithm == "irl-star") {
     HostArena memory(IrlStarWorkspace::Bytes(mdp.sizes, horizon));
@@ -609,8 +622,22 @@ void RunLearn(const LearnOptions& options) {
     Expect(status, "Hidden Data EM");
     learned.termination = summary.termination;
     learned.iterations = summary.iterations;
+    learned.weights_at_cap = summary.weights_at_cap;
+    learned.cap = m_step == MStepMethod::kAdaptiveExponentiatedGradient ? em.m_step.optimizer.max_magnitude
+                                                                        : em.stochastic.max_magnitude;
+    learned.extra = ", \"entropy\": " + Number(summary.best_entropy) +
+                    (sampled ? std::string() : ", \"log_likelihood\": " + Number(summary.log_likelihood));
   }
   const double seconds = platform::SecondsSince(start);
+  if (learned.weights_at_cap == 0 && learned.cap > 0.0 && std::isfinite(learned.cap)) {
+    learned.weights_at_cap = CountAtCap(learned.weights, learned.cap);
+  }
+  if (learned.weights_at_cap > 0) {
+    std::cerr << "irl learn: note: " << learned.weights_at_cap << " of " << features
+              << " weights reached the bound of " << Number(learned.cap)
+              << ": no soft-max policy matches the demonstrations' feature counts (a deterministic expert?), so "
+                 "the answer depends on the bound; --l2 keeps the weights finite\n";
+  }
 
   const HardSolution solution = SolveHard(mdp, Reward(mdp, learned.weights, options.demos), options.demos);
   std::string text = "{\"weights\": [";
@@ -618,7 +645,9 @@ void RunLearn(const LearnOptions& options) {
   text += "], \"policy\": [";
   for (std::size_t s = 0; s < solution.policy.size(); ++s) text += (s ? ", " : "") + std::to_string(solution.policy[s]);
   text += "], \"termination\": \"" + std::string(TerminationName(learned.termination)) +
-          "\", \"iterations\": " + std::to_string(learned.iterations) + ", \"seconds\": " + Number(seconds) + "}\n";
+          "\", \"iterations\": " + std::to_string(learned.iterations) + ", \"seconds\": " + Number(seconds) +
+          ", \"l2\": " + Number(options.algorithm == "irl-star" ? 0.0 : options.l2) +
+          ", \"weights_at_cap\": " + std::to_string(learned.weights_at_cap) + learned.extra + "}\n";
   Emit(text, options.out);
   const std::string method = hdem ? " with M-step " + options.m_step
                              : maxent ? " with optimizer " + options.m_step

@@ -148,8 +148,16 @@ struct HiddenDataEmSummary {
   int restarts_run = 0;
   int iterations = 0;            ///< EM iterations over all restarts
   int best_restart = -1;
-  double best_entropy = 0.0;     ///< the MaxEnt dual of the kept solution
-  double log_likelihood = 0.0;   ///< of the observations under the kept solution's last E-step
+  /// The MaxEnt dual of the kept solution against the expectation of an E-step at its weights:
+  /// the entropy of its trajectory distribution where the counts are met. A negative value
+  /// says they are not (no soft-max policy reaches them; see weights_at_cap).
+  double best_entropy = 0.0;
+  /// Of the observations under the kept weights, from that same E-step (0 for a sampled one).
+  double log_likelihood = 0.0;
+  /// Weights of the kept solution at the M-step's magnitude bound: the counts to match lie where
+  /// no finite weights reach them (demonstrations from a deterministic expert), and the answer
+  /// depends on the bound and the start. MaxEntOptions::l2 > 0 keeps them finite.
+  int weights_at_cap = 0;
   int restarts_converged = 0;    ///< restarts whose weights settled within weight_tolerance
   /// kDeadline if the deadline ended the run; otherwise how the kept restart ended (kConverged,
   /// or kIterationLimit if it ran out of EM iterations).
@@ -181,6 +189,16 @@ struct HiddenDataEmSummary {
   m_step.optimizer.deadline = options.deadline;
   m_step.lbfgs.deadline = options.deadline;
   const std::span<double> policy = w.maxent.policy.first(mdp.sizes.rows() * static_cast<std::size_t>(horizon));
+  // Weights at the M-step's magnitude bound (HiddenDataEmSummary::weights_at_cap).
+  auto count_at_cap = [&](std::span<const double> x) {
+    const double cap = options.m_step_method == MStepMethod::kAdaptiveExponentiatedGradient
+                           ? (m_step.method == MaxEntOptimizer::kLbfgs ? m_step.lbfgs.max_magnitude
+                                                                       : m_step.optimizer.max_magnitude)
+                           : options.stochastic.max_magnitude;
+    int n = 0;
+    for (const double v : x) n += Abs(v) >= 0.999 * cap ? 1 : 0;
+    return n;
+  };
   // Nothing hidden: the E-step returns the empirical counts whatever the weights, the program is
   // MaxEnt IRL's (convex, so restarts cannot find another solution), and with the built-in
   // M-step one solve from zero weights is exactly MaxEnt IRL (section 4.3: Eq. 4.4 reduces to
@@ -196,8 +214,41 @@ struct HiddenDataEmSummary {
     sum.best_restart = 0;
     sum.restarts_converged = m_summary.termination == Termination::kConverged ? 1 : 0;
     sum.termination = m_summary.termination;
+    sum.weights_at_cap = count_at_cap(weights);
     return EvaluateMaxEntDual(mdp, w.stats, m_step.discount, weights, w.maxent, &sum.best_entropy, {});
   }
+  // The E-step of options.e_step under the policy in the workspace, into w.stats (and the step
+  // marginals when `marginals`); *cut says whether the deadline cut a sampled one short.
+  auto e_step = [&](bool marginals, EStepOutput* out, bool* cut) {
+    EStepModel model;
+    model.policy = policy;
+    model.hidden_candidates = options.hidden_candidates;
+    model.discount = m_step.discount;
+    out->stats = &w.stats;
+    if (marginals) out->step_marginals = w.step_marginals.first(mdp.sizes.rows() * static_cast<std::size_t>(horizon));
+    *cut = false;
+    switch (options.e_step) {
+      case EStepMethod::kEnumeration:
+        return ExpectationByEnumeration(mdp, set, model, options.max_completions, w.e_step, *out);
+      case EStepMethod::kForwardBackward:
+        return ExpectationByForwardBackward(mdp, set, model, w.e_step, *out);
+      case EStepMethod::kGibbs:
+      case EStepMethod::kBlockedGibbs:
+      case EStepMethod::kMultiStepBlockedGibbs: {
+        GibbsOptions gibbs = options.gibbs;
+        gibbs.sampler = options.e_step == EStepMethod::kGibbs          ? GibbsSampler::kGibbs
+                        : options.e_step == EStepMethod::kBlockedGibbs ? GibbsSampler::kBlocked
+                                                                       : GibbsSampler::kMultiStepBlocked;
+        gibbs.seed = options.gibbs.seed + static_cast<std::uint64_t>(sum.iterations);
+        gibbs.deadline = options.deadline;
+        GibbsSummary gibbs_summary;
+        IRL_RETURN_IF_ERROR(ExpectationByGibbs(mdp, set, model, gibbs, w.gibbs, *out, &gibbs_summary));
+        *cut = gibbs_summary.termination == Termination::kDeadline;
+        return Status::kOk;
+      }
+    }
+    return Status::kInvalidOptions;
+  };
   Rng rng(options.seed);
   bool have_best = false;
   bool stopped = false;
@@ -218,40 +269,13 @@ struct HiddenDataEmSummary {
         stopped = true;
         break;
       }
-      EStepModel model;
-      model.policy = policy;
-      model.hidden_candidates = options.hidden_candidates;
-      model.discount = m_step.discount;
       EStepOutput out;
-      out.stats = &w.stats;
       const bool custom = options.m_step_hook.enabled();
       const bool stochastic = !custom && options.m_step_method != MStepMethod::kAdaptiveExponentiatedGradient;
-      if (stochastic) out.step_marginals = w.step_marginals.first(mdp.sizes.rows() * static_cast<std::size_t>(horizon));
       // A sampled E-step or an M-step that the deadline cuts short ends the run: the iteration
       // is incomplete, and a cut M-step's small move must not read as convergence.
       bool cut = false;
-      switch (options.e_step) {
-        case EStepMethod::kEnumeration:
-          IRL_RETURN_IF_ERROR(ExpectationByEnumeration(mdp, set, model, options.max_completions, w.e_step, out));
-          break;
-        case EStepMethod::kForwardBackward:
-          IRL_RETURN_IF_ERROR(ExpectationByForwardBackward(mdp, set, model, w.e_step, out));
-          break;
-        case EStepMethod::kGibbs:
-        case EStepMethod::kBlockedGibbs:
-        case EStepMethod::kMultiStepBlockedGibbs: {
-          GibbsOptions gibbs = options.gibbs;
-          gibbs.sampler = options.e_step == EStepMethod::kGibbs          ? GibbsSampler::kGibbs
-                          : options.e_step == EStepMethod::kBlockedGibbs ? GibbsSampler::kBlocked
-                                                                         : GibbsSampler::kMultiStepBlocked;
-          gibbs.seed = options.gibbs.seed + static_cast<std::uint64_t>(sum.iterations);
-          gibbs.deadline = options.deadline;
-          GibbsSummary gibbs_summary;
-          IRL_RETURN_IF_ERROR(ExpectationByGibbs(mdp, set, model, gibbs, w.gibbs, out, &gibbs_summary));
-          cut = gibbs_summary.termination == Termination::kDeadline;
-          break;
-        }
-      }
+      IRL_RETURN_IF_ERROR(e_step(stochastic, &out, &cut));
       if (cut) {
         // The chain's statistics are partial: keep the weights of the last complete iteration.
         stopped = true;
@@ -305,6 +329,19 @@ struct HiddenDataEmSummary {
     if (!ran) break;
     ++sum.restarts_run;
     if (ended == Termination::kConverged) ++sum.restarts_converged;
+    if (!stopped) {
+      // The restart is judged at its final weights: one more E-step under their policy, which
+      // every M-step leaves in the workspace.
+      EStepOutput out;
+      bool cut = false;
+      IRL_RETURN_IF_ERROR(e_step(false, &out, &cut));
+      if (cut) {
+        stopped = true;
+        partial_statistics = true;
+      } else {
+        log_likelihood = out.log_likelihood;
+      }
+    }
     double entropy = 0.0;
     IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, w.stats, m_step.discount, w.current, w.maxent, &entropy, {}));
     // A restart whose last E-step was cut has its entropy from partial statistics: it is kept
@@ -325,6 +362,7 @@ struct HiddenDataEmSummary {
     return Status::kOk;
   }
   for (std::size_t f = 0; f < features; ++f) weights[f] = w.best[f];
+  sum.weights_at_cap = count_at_cap(weights);
   // Leave the kept solution's policy in the workspace.
   IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.maxent.reward));
   return SolveFiniteHorizonSoftValueIteration(mdp, w.maxent.reward, horizon, m_step.discount, w.maxent.soft,
