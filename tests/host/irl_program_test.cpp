@@ -328,7 +328,7 @@ TEST_F(IrlProgram, SgdPolicyChoosesTheStochasticMStepsPolicy) {
 TEST_F(IrlProgram, LearnReportsEveryEmIterationOnStandardErrorAndJsonOnStandardOutput) {
   Ok("sample --mdp ex/mdp.json --weights ex/weights.json --trajectories 30 --length 12 --seed 4 "
      "--hidden-states 2,3 --out occluded.csv");
-  for (const std::string m_step : {"aeg", "lbfgs", "sgd-approx"}) {
+  for (const std::string m_step : {"aeg", "lbfgs", "lbfgs-ceres", "sgd-approx"}) {
     SCOPED_TRACE(m_step);
     const std::string learn = "learn --mdp ex/mdp.json --demos occluded.csv --algorithm hdem-exact --hidden-states 2,3 "
                               "--restarts 3 --m-step " + m_step;
@@ -363,7 +363,7 @@ TEST_F(IrlProgram, ShortRunsPrintOnlyTheirSummaryLine) {
                                     "--hidden-states 2,3");
   ASSERT_EQ(outcome.status, 0) << outcome.err;
   EXPECT_EQ(Lines(outcome.err), 1) << outcome.err;
-  EXPECT_EQ(outcome.err.rfind("irl learn: hdem-exact with M-step aeg on 30 trajectories: ", 0), 0u) << outcome.err;
+  EXPECT_EQ(outcome.err.rfind("irl learn: hdem-exact with M-step lbfgs on 30 trajectories: ", 0), 0u) << outcome.err;
 }
 
 TEST_F(IrlProgram, SampleReportsEachChunkOfTrajectories) {
@@ -443,7 +443,7 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
        "irl: --algorithm: \"magic\" is not one of maxent, maxent-drop, irl-star, hdem-enumerate, hdem-exact, "
        "hdem-gibbs, hdem-blocked, hdem-blocked-3"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --m-step newton",
-       "irl: --m-step: \"newton\" is not one of aeg, lbfgs, sgd, sgd-approx, sgd-empirical"},
+       "irl: --m-step: \"newton\" is not one of lbfgs, lbfgs-ceres, aeg, sgd, sgd-approx, sgd-empirical"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step sgd",
        "irl: --m-step sgd: only maxent, maxent-drop and the hdem algorithms have a choice of M-step"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step lbfgs",
@@ -454,8 +454,8 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --l2 -1",
        "irl: --l2: must be 0 or a positive number"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --m-step sgd",
-       "irl: --m-step sgd: maxent minimises the MaxEnt dual with aeg or lbfgs; the sgd M-steps are for the hdem "
-       "algorithms"},
+       "irl: --m-step sgd: maxent minimises the MaxEnt dual with lbfgs, lbfgs-ceres or aeg; the sgd M-steps are for "
+       "the hdem algorithms"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --m-step sgd --sgd-policy daily",
        "irl: --sgd-policy: \"daily\" is not one of time-indexed, stationary"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --sgd-policy stationary",

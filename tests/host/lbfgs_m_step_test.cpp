@@ -74,6 +74,7 @@ struct MaxEntProblem {
 /// The core's AEG solve run to a tight tolerance, the reference L-BFGS is held against.
 MaxEntOptions TightAeg() {
   MaxEntOptions options;
+  options.method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
   options.optimizer.max_iterations = 20000;
   options.optimizer.gradient_tolerance = 1e-8;
   options.optimizer.stall_iterations = 0;
@@ -385,7 +386,8 @@ TEST(MStepHook, AHookCallingSolveMaxEntReproducesTheBuiltInMStep) {
   std::vector<std::uint8_t> hidden;
   const auto demos = OccludedDemonstrations(p, 26, hidden);
   HiddenDataEmOptions em = OccludedEmOptions(hidden);
-  em.m_step = MaxEntOptions{};  // the default AEG M-step, 1000 iterations at most
+  em.m_step = MaxEntOptions{};  // the AEG M-step, 1000 iterations at most
+  em.m_step.method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
   const EmRun built_in = RunEm(mdp, *demos, em, MStep::kBuiltInAeg);
   CountingMStep counter;
   const EmRun hooked = RunEm(mdp, *demos, em, MStep::kCountingAegHook, &counter);

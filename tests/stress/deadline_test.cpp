@@ -273,6 +273,7 @@ TEST(Deadline, MaxEntKeepsTheBestWeightsOfTheCompleteAegIterations) {
   ASSERT_EQ(ComputeDemonstrationStatistics(mdp, *s.demos, HiddenSteps::kRequireComplete, 1.0, s.stats), Status::kOk);
   TickClock clock;
   MaxEntOptions options;
+  options.method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
   options.optimizer.deadline = clock.After(7);
   std::vector<double> theta(4, 0.0);
   OptimizerSummary summary;
@@ -288,6 +289,7 @@ TEST(Deadline, MaxEntKeepsTheBestWeightsOfTheCompleteAegIterations) {
   ASSERT_EQ(EvaluateMaxEntDual(mdp, s.stats, 1.0, theta, s.em.maxent, &dual, {}), Status::kOk);
   EXPECT_NEAR(dual / TotalStepWeight(s.stats), summary.best_value, 1e-12 * (1.0 + std::abs(dual)));
   MaxEntOptions fixed;
+  fixed.method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
   fixed.optimizer.max_iterations = summary.iterations;
   std::vector<double> rerun(4, 0.0);
   ASSERT_EQ(SolveMaxEnt(mdp, s.stats, fixed, s.em.maxent, rerun, nullptr), Status::kOk);
@@ -354,6 +356,7 @@ TEST(Deadline, IrlStarKeepsTheBestVertexOfTheCompleteSimplexIterations) {
 /// early), so that every EM iteration takes 1 + 4 = 5 clock readings.
 HiddenDataEmOptions FixedWorkEm() {
   HiddenDataEmOptions options;
+  options.m_step.method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
   options.max_iterations = 30;
   options.weight_tolerance = 0.0;
   options.m_step.optimizer.max_iterations = 4;

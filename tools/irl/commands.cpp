@@ -434,7 +434,9 @@ void RunLearn(const LearnOptions& options) {
   }
   const bool hdem = options.algorithm.rfind("hdem-", 0) == 0;
   const bool maxent = options.algorithm == "maxent" || options.algorithm == "maxent-drop";
-  const bool lbfgs = options.m_step == "lbfgs";  // the host layer's L-BFGS on Ceres, for MaxEnt and the M-step
+  // lbfgs is the core's L-BFGS (the one firmware runs), lbfgs-ceres the host layer's on Ceres.
+  const bool core_lbfgs = options.m_step == "lbfgs";
+  const bool lbfgs = options.m_step == "lbfgs-ceres";
   MStepMethod m_step = MStepMethod::kAdaptiveExponentiatedGradient;
   if (options.m_step == "sgd") {
     m_step = MStepMethod::kSgd;
@@ -442,18 +444,21 @@ void RunLearn(const LearnOptions& options) {
     m_step = MStepMethod::kSgdApprox;
   } else if (options.m_step == "sgd-empirical") {
     m_step = MStepMethod::kSgdEmpirical;
-  } else if (options.m_step != "aeg" && !lbfgs) {
+  } else if (options.m_step != "aeg" && !lbfgs && !core_lbfgs) {
     throw BadInput("--m-step: \"" + options.m_step.substr(0, 40) +
-                   "\" is not one of aeg, lbfgs, sgd, sgd-approx, sgd-empirical");
+                   "\" is not one of lbfgs, lbfgs-ceres, aeg, sgd, sgd-approx, sgd-empirical");
   }
-  if (!hdem && !maxent && options.m_step != "aeg") {
+  if (!hdem && !maxent && options.m_step_given) {
     throw BadInput("--m-step " + options.m_step + ": only maxent, maxent-drop and the hdem algorithms have a choice of "
                    "M-step");
   }
-  if (maxent && options.m_step != "aeg" && !lbfgs) {
+  if (maxent && m_step != MStepMethod::kAdaptiveExponentiatedGradient) {
     throw BadInput("--m-step " + options.m_step + ": " + options.algorithm +
-                   " minimises the MaxEnt dual with aeg or lbfgs; the sgd M-steps are for the hdem algorithms");
+                   " minimises the MaxEnt dual with lbfgs, lbfgs-ceres or aeg; the sgd M-steps are for the hdem "
+                   "algorithms");
   }
+  const MaxEntOptimizer optimizer =
+      core_lbfgs ? MaxEntOptimizer::kLbfgs : MaxEntOptimizer::kAdaptiveExponentiatedGradient;
   SgdPolicy sgd_policy = SgdPolicy::kTimeIndexed;
   if (options.sgd_policy == "stationary") {
     sgd_policy = SgdPolicy::kStationary;
@@ -550,13 +555,15 @@ void RunLearn(const LearnOptions& options) {
       learned.cap = std::numeric_limits<double>::infinity();
     } else {
       MaxEntOptions solver;
+      solver.method = optimizer;
       solver.optimizer.deadline = deadline;
+      solver.lbfgs.deadline = deadline;
       solver.l2 = options.l2;
       OptimizerSummary summary;
       Expect(SolveMaxEnt(mdp, stats, solver, workspace, learned.weights, &summary), "MaxEnt IRL");
       learned.termination = summary.termination;
       learned.iterations = summary.iterations;
-      learned.cap = solver.optimizer.max_magnitude;
+      learned.cap = core_lbfgs ? solver.lbfgs.max_magnitude : solver.optimizer.max_magnitude;
     }
   } else if (options.algorithm == "irl-star") {
     HostArena memory(IrlStarWorkspace::Bytes(mdp.sizes, horizon));
@@ -583,6 +590,7 @@ void RunLearn(const LearnOptions& options) {
     em.hidden_candidates = candidates;
     em.m_step_method = m_step;
     em.m_step.l2 = options.l2;
+    em.m_step.method = optimizer;
     em.stochastic.policy = sgd_policy;
     if (options.algorithm == "hdem-enumerate") em.e_step = EStepMethod::kEnumeration;
     if (options.algorithm == "hdem-exact") em.e_step = EStepMethod::kForwardBackward;
@@ -623,8 +631,9 @@ void RunLearn(const LearnOptions& options) {
     learned.termination = summary.termination;
     learned.iterations = summary.iterations;
     learned.weights_at_cap = summary.weights_at_cap;
-    learned.cap = m_step == MStepMethod::kAdaptiveExponentiatedGradient ? em.m_step.optimizer.max_magnitude
-                                                                        : em.stochastic.max_magnitude;
+    learned.cap = m_step != MStepMethod::kAdaptiveExponentiatedGradient ? em.stochastic.max_magnitude
+                  : core_lbfgs                                          ? em.m_step.lbfgs.max_magnitude
+                                                                        : em.m_step.optimizer.max_magnitude;
     learned.extra = ", \"entropy\": " + Number(summary.best_entropy) +
                     (sampled ? std::string() : ", \"log_likelihood\": " + Number(summary.log_likelihood));
   }

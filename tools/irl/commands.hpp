@@ -70,7 +70,9 @@ struct LearnOptions {
   std::string mdp;
   std::string demos;
   std::string algorithm;          ///< maxent, maxent-drop, irl-star, hdem-enumerate, hdem-exact, ...
-  std::string m_step = "aeg";     ///< aeg, lbfgs (maxent, maxent-drop, hdem-*); sgd, sgd-approx, sgd-empirical (hdem-*)
+  /// lbfgs (the core's), lbfgs-ceres, aeg (maxent, maxent-drop, hdem-*); sgd, sgd-approx, sgd-empirical (hdem-*)
+  std::string m_step = "lbfgs";
+  bool m_step_given = false;  ///< --m-step was on the command line
   std::string sgd_policy = "time-indexed";  ///< the sgd M-steps' policy: time-indexed or stationary
   std::uint64_t seed = 1;
   double max_seconds = 0.0;       ///< 0: no limit

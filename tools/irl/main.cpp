@@ -132,9 +132,9 @@ int Run(int argc, char** argv) {
                         "hdem-exact (forward-backward), hdem-gibbs, hdem-blocked, hdem-blocked-3")
       ->required();
   learn_cmd->add_option("--m-step", learn.m_step,
-                        "how the MaxEnt dual is minimised (maxent, maxent-drop and the hdem M-step): aeg (adaptive "
-                        "exponentiated gradient, default), lbfgs (L-BFGS on Ceres); hdem only: sgd, sgd-approx, "
-                        "sgd-empirical");
+                        "how the MaxEnt dual is minimised (maxent, maxent-drop and the hdem M-step): lbfgs (the "
+                        "core's L-BFGS, default), lbfgs-ceres (L-BFGS on Ceres, the host layer's), aeg (adaptive "
+                        "exponentiated gradient, the dissertation's); hdem only: sgd, sgd-approx, sgd-empirical");
   AddHiddenAlias(learn_cmd, "--mstep", learn.m_step);
   learn_cmd->add_option("--sgd-policy", learn.sgd_policy,
                         "the sgd M-steps' soft-max policy: time-indexed (finite-horizon, default; each refresh costs "
@@ -241,6 +241,7 @@ int Run(int argc, char** argv) {
   if (learn_cmd->parsed()) {
     learn.seed = irl::tools::ParseSeed(learn_seed);
     learn.l2_given = learn_cmd->count("--l2") > 0;
+    learn.m_step_given = learn_cmd->count("--m-step") + learn_cmd->count("--mstep") > 0;
     irl::tools::RunLearn(learn);
   }
   if (transitions_cmd->parsed()) irl::tools::RunLearnTransitions(transitions);

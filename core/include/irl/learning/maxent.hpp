@@ -44,7 +44,9 @@ inline constexpr int kMaxEntLbfgsMemory = 8;
 
 struct MaxEntOptions {
   AegOptions optimizer{};
-  MaxEntOptimizer method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
+  /// L-BFGS by default: on the learners' problems it reaches the optimum in a tenth or fewer of
+  /// the dual evaluations that AEG needs (the dissertation's optimiser, still one option away).
+  MaxEntOptimizer method = MaxEntOptimizer::kLbfgs;
   /// Used when method is kLbfgs; memory at most kMaxEntLbfgsMemory.
   LbfgsOptions lbfgs{};
   /// Discount inside the learner's model; 1 is the undiscounted MaxEnt program. Must equal the
