@@ -435,6 +435,26 @@ std::vector<int> Flags::IntList(const std::string& name, const std::vector<int>&
   return values;
 }
 
+std::vector<double> Flags::DoubleList(const std::string& name, const std::vector<double>& fallback, double low,
+                                      double high, std::string* error) const {
+  const auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  std::vector<double> values;
+  for (const std::string& item : SplitCsvLine(it->second)) {
+    char* end = nullptr;
+    const double value = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !(value >= low && value <= high)) {
+      if (error != nullptr && error->empty()) {
+        *error = "--" + name + " must be a comma-separated list of numbers from " + FormatDouble(low) + " to " +
+                 FormatDouble(high) + ", not \"" + it->second + "\"";
+      }
+      return fallback;
+    }
+    values.push_back(value);
+  }
+  return values;
+}
+
 std::string DefaultOutputDirectory() { return IRL_EXPERIMENTS_OUTPUT_DIR; }
 
 }  // namespace irl::experiments

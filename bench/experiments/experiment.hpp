@@ -162,6 +162,10 @@ class Flags {
   /// A comma-separated list of integers in [low, high], or `fallback` when absent.
   [[nodiscard]] std::vector<int> IntList(const std::string& name, const std::vector<int>& fallback, int low,
                                          int high, std::string* error) const;
+  /// A comma-separated list of numbers in [low, high], or `fallback` when absent (the L2 weights
+  /// of the l2 sweep).
+  [[nodiscard]] std::vector<double> DoubleList(const std::string& name, const std::vector<double>& fallback,
+                                               double low, double high, std::string* error) const;
 
  private:
   std::map<std::string, std::string> values_;

@@ -1,6 +1,7 @@
 // irl_experiment: the sweeps that reproduce the dissertation's figures (R1-R9, R16-R18 of
-// REPRODUCTION.md). Each writes one CSV row per finished trial and resumes where it stopped;
-// tools/plot_experiment.py turns a CSV into the figure.
+// REPRODUCTION.md), and l2, which measures the L2 weights and restart counts that the learners'
+// defaults are chosen from. Each writes one CSV row per finished trial and resumes where it
+// stopped; tools/plot_experiment.py turns a CSV into the figure.
 
 #include <cmath>
 #include <cstdio>
@@ -35,7 +36,8 @@ void PrintUsage(std::FILE* out) {
                "  --max-seconds S      start no trial after S seconds; rerun to resume\n"
                "  --seed S             seed of trial 0 (trial t uses S + t; default 1)\n"
                "  --threads N          worker threads (default 2)\n"
-               "  --points A,B,...     the experiment points (trajectory or occluded-state counts, lengths)\n"
+               "  --points A,B,...     the experiment points (trajectory or occluded-state counts, lengths,\n"
+               "                       L2 weights)\n"
                "  --trial-delay-ms MS  pause before each trial (for testing interruption)\n"
                "\n"
                "experiment flags:\n",

@@ -448,6 +448,72 @@ bool MakeSolverAgreementSweep(const ExperimentInfo& info, const Flags& flags, Sw
   return true;
 }
 
+/// The l2 sweep: for each expert, IRL* once and, at each L2 weight, MaxEnt with the hidden steps
+/// dropped, Hidden Data EM exact at each restart count and Hidden Data EM Gibbs at its defaults.
+bool MakeL2Sweep(const ExperimentInfo& info, const Flags& flags, Sweep* sweep, std::string* error) {
+  int trials = 0;
+  std::uint64_t seed = 0;
+  if (!TrialCounts(info, flags, &trials, &seed, error)) return false;
+  const std::vector<double> weights =
+      flags.DoubleList("points", {0.0, 1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1}, 0.0, 1e6, error);
+  const std::vector<int> restarts = flags.IntList("restarts", {1, 3, 10}, 1, 1000, error);
+  L2Trial base;
+  base.trajectories = static_cast<int>(flags.Int("trajectories", base.trajectories, 1, 500, error));
+  base.length = static_cast<int>(flags.Int("length", base.length, 1, 16, error));
+  base.occluded_states = static_cast<int>(flags.Int("occluded-states", base.occluded_states, 0, 6, error));
+  if (!error->empty()) return false;
+  sweep->name = info.name;
+  sweep->description = "MaxEnt (hidden steps dropped), IRL* and Hidden Data EM (exact and Gibbs) on random 6x4 "
+                       "MDPs, optimal and soft experts, " + std::to_string(base.trajectories) +
+                       " trajectories of length " + std::to_string(base.length) + ", " +
+                       std::to_string(base.occluded_states) +
+                       " states hidden (R2's permutation), by L2 weight; Hidden Data EM exact by restarts, with a "
+                       "second seed";
+  sweep->point_columns = {"expert", "method", "l2", "restarts"};
+  sweep->result_columns = {"status",       "ile",        "lba",        "max_abs_weight",
+                           "at_cap",       "entropy",    "seconds",    "iterations",
+                           "second_seed_same_policy", "second_seed_ile", "hidden_steps", "total_steps",
+                           "weights"};
+  sweep->config = "trajectories=" + std::to_string(base.trajectories) + ";length=" + std::to_string(base.length) +
+                  ";occluded_states=" + std::to_string(base.occluded_states);
+  std::vector<std::vector<std::string>> keys;
+  for (const ExpertKind expert : {ExpertKind::kOptimal, ExpertKind::kSoft}) {
+    const std::string who = ExpertKindName(expert);
+    // IRL* has no L2 term and no restarts: one run per expert.
+    keys.push_back({who, L2MethodName(L2Method::kIrlStar), "none", "1"});
+    for (const double l2 : weights) {
+      const std::string w = FormatDouble(l2);
+      keys.push_back({who, L2MethodName(L2Method::kMaxEntDrop), w, "1"});
+      for (const int r : restarts) keys.push_back({who, L2MethodName(L2Method::kHdemExact), w, FormatInt(r)});
+      keys.push_back({who, L2MethodName(L2Method::kHdemGibbs), w, FormatInt(HiddenDataEmOptions{}.restarts)});
+    }
+  }
+  sweep->trials = Interleave(keys, trials, seed);
+  sweep->run = [base](const TrialKey& key) {
+    L2Trial setup = base;
+    if (!ParseExpertKind(key.point[0], &setup.expert)) setup.expert = ExpertKind::kOptimal;
+    if (!ParseL2Method(key.point[1], &setup.method)) setup.method = L2Method::kHdemExact;
+    setup.l2 = key.point[2] == "none" ? 0.0 : std::stod(key.point[2]);
+    setup.restarts = std::stoi(key.point[3]);
+    const L2Outcome o = RunL2Trial(setup, key.seed);
+    const bool exact = setup.method == L2Method::kHdemExact && o.status == Status::kOk;
+    return std::vector<std::string>{StatusField(o.status),
+                                    FormatDouble(o.metrics.ile),
+                                    FormatDouble(o.metrics.lba),
+                                    FormatDouble(o.max_abs_weight),
+                                    FormatInt(o.at_cap ? 1 : 0),
+                                    FormatDouble(o.entropy),
+                                    FormatDouble(o.seconds),
+                                    FormatInt(o.iterations),
+                                    exact ? FormatInt(o.second_seed_same_policy ? 1 : 0) : std::string(),
+                                    exact ? FormatDouble(o.second_seed_ile) : std::string(),
+                                    FormatInt(o.hidden_steps),
+                                    FormatInt(o.total_steps),
+                                    WeightsField(o.weights)};
+  };
+  return true;
+}
+
 }  // namespace
 
 const std::vector<ExperimentInfo>& Experiments() {
@@ -473,6 +539,10 @@ const std::vector<ExperimentInfo>& Experiments() {
       {"r16", "Fig. 7.17", 100, 1000,
        "--trajectories N, --length L, --damaged-wheel P (J's left wheel), --first-visible-cell C (covers R17)"},
       {"r18", "Fig. 7.19", 1110, 1110, "--trajectories N, --length L, --repeats K (solves timed per trial)"},
+      {"l2", "defaults", 50, 200,
+       "--points X,X,... (L2 weights, default 0,1e-4,1e-3,3e-3,1e-2,3e-2,0.1), --restarts R,R,... (Hidden Data "
+       "EM exact, default 1,3,10), --trajectories N, --length L, --occluded-states K (hidden: the first K, default "
+       "2, of R2's random permutation of the states, drawn from each trial's seed)"},
   };
   return experiments;
 }
@@ -483,7 +553,8 @@ const std::vector<std::string>& ExtraValueFlags() {
                                                  "max-completions", "time-limit",    "pseudo-count",
                                                  "irl-star-evaluations", "irl-star-start",
                                                  "sgd-iterations", "sgd-policy",      "sgd-visitation",
-                                                 "damaged-wheel", "first-visible-cell", "repeats"};
+                                                 "damaged-wheel", "first-visible-cell", "repeats",
+                                                 "restarts",      "occluded-states"};
   return flags;
 }
 
@@ -503,6 +574,7 @@ bool MakeSweep(const std::string& name, const Flags& flags, Sweep* sweep, std::s
   if (name == "r9") return MakeMStepSweep(*info, flags, true, sweep, error);
   if (name == "r16") return MakePatrolWheelSweep(*info, flags, sweep, error);
   if (name == "r18") return MakeSolverAgreementSweep(*info, flags, sweep, error);
+  if (name == "l2") return MakeL2Sweep(*info, flags, sweep, error);
   return MakeBallSortingSweep(*info, flags, sweep, error);
 }
 

@@ -96,20 +96,69 @@ Status Score(const MdpView& mdp, std::span<const double> true_reward, std::span<
   return EvaluateLearnedPolicy(mdp, true_reward, std::span<const std::int32_t>(policy), workspace, metrics);
 }
 
-/// `count` trajectories of `length` steps of the deterministic `policy` from the MDP's start.
-Status SampleExpert(const MdpView& mdp, const std::vector<std::int32_t>& policy, int count, int length, Rng& rng,
+/// `count` trajectories of `length` steps of the stochastic `policy` (S x A rows) from the MDP's
+/// start.
+Status SamplePolicy(const MdpView& mdp, std::span<const double> policy, int count, int length, Rng& rng,
                     TrajectoryStorage& set) {
   if (static_cast<std::size_t>(count) > set.trajectory_capacity() ||
       static_cast<std::size_t>(count) * static_cast<std::size_t>(length) > set.step_capacity()) {
     return Status::kCapacityExceeded;
   }
-  std::vector<double> stochastic(mdp.sizes.rows());
-  IRL_RETURN_IF_ERROR(DeterministicToStochastic(mdp, policy, stochastic));
   Memory memory(SamplingWorkspace::Bytes(mdp.sizes));
   SamplingWorkspace sampling;
   IRL_RETURN_IF_ERROR(sampling.Create(memory.arena(), mdp.sizes));
-  IRL_RETURN_IF_ERROR(PrepareSampling(mdp, stochastic, {}, sampling));
+  IRL_RETURN_IF_ERROR(PrepareSampling(mdp, policy, {}, sampling));
   return SampleTrajectories(mdp, sampling, count, length, rng, set);
+}
+
+/// `count` trajectories of `length` steps of the deterministic `policy` from the MDP's start.
+Status SampleExpert(const MdpView& mdp, const std::vector<std::int32_t>& policy, int count, int length, Rng& rng,
+                    TrajectoryStorage& set) {
+  std::vector<double> stochastic(mdp.sizes.rows());
+  IRL_RETURN_IF_ERROR(DeterministicToStochastic(mdp, policy, stochastic));
+  return SamplePolicy(mdp, stochastic, count, length, rng, set);
+}
+
+/// The random MDP of R1 and R2 (6 states, 4 actions, 4 features; RandomMdpOptions' defaults),
+/// drawn from stream 1 of the trial seed, with its true reward and optimal policy.
+struct RandomMdpProblem {
+  RandomMdpOptions options;
+  std::unique_ptr<FixedMdp<6, 4, 3, 4>> storage = std::make_unique<FixedMdp<6, 4, 3, 4>>();
+  std::vector<double> true_weights;
+  std::vector<double> true_reward;
+  std::vector<std::int32_t> optimal;
+
+  [[nodiscard]] MdpView mdp() const { return storage->view(); }
+};
+
+/// Draws `p`'s MDP and true weights for the trial seed `seed` and solves them.
+Status MakeRandomMdpProblem(std::uint64_t seed, RandomMdpProblem* p) {
+  p->true_weights.assign(static_cast<std::size_t>(p->options.features), 0.0);
+  Rng problem_rng(SeedStream(seed, 1));
+  IRL_RETURN_IF_ERROR(GenerateRandomMdp(p->options, problem_rng, *p->storage, p->true_weights));
+  p->true_reward.assign(p->mdp().sizes.rows(), 0.0);
+  IRL_RETURN_IF_ERROR(ComputeReward(p->mdp(), p->true_weights, p->true_reward));
+  return OptimalPolicy(p->mdp(), p->true_weights, &p->optimal);
+}
+
+/// R2's occlusion: a random permutation of the `states` states from stream 3 of the trial seed,
+/// whose first `count` are hidden (so the hidden sets are nested as the count grows). Sets
+/// `hidden` and `observed` (S each) to the mask and its complement.
+void R2Occlusion(std::uint64_t seed, int states, int count, std::vector<std::uint8_t>* hidden,
+                 std::vector<std::uint8_t>* observed) {
+  std::vector<std::int32_t> order(static_cast<std::size_t>(states));
+  for (std::size_t s = 0; s < order.size(); ++s) order[s] = static_cast<std::int32_t>(s);
+  Rng occlusion_rng(SeedStream(seed, 3));
+  for (std::size_t i = order.size() - 1; i > 0; --i) {
+    const std::size_t j = occlusion_rng.UniformBelow(static_cast<std::uint32_t>(i + 1));
+    std::swap(order[i], order[j]);
+  }
+  hidden->assign(order.size(), 0);
+  observed->assign(order.size(), 1);
+  for (int k = 0; k < count; ++k) {
+    (*hidden)[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = 1;
+    (*observed)[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = 0;
+  }
 }
 
 void CountSteps(const TrajectoryStorage& set, int* total, int* hidden) {
@@ -120,20 +169,26 @@ void CountSteps(const TrajectoryStorage& set, int* total, int* hidden) {
   }
 }
 
-/// MaxEnt IRL from zero weights on the statistics of `set` under `hidden`.
+/// MaxEnt IRL from zero weights on the statistics of `set` under `hidden`, with MaxEntOptions'
+/// defaults but for the L2 weight `l2`. If `dual` is not null it receives the unregularised
+/// dual at the learned weights.
 Status LearnMaxEnt(const MdpView& mdp, const TrajectoryStorage& set, HiddenSteps hidden, int max_length,
-                   std::vector<double>* weights, int* evaluations) {
+                   std::vector<double>* weights, int* evaluations, double l2 = 0.0, double* dual = nullptr) {
   Memory memory(DemonstrationStatistics::Bytes(mdp.sizes, max_length) + MaxEntWorkspace::Bytes(mdp.sizes, max_length));
   DemonstrationStatistics stats;
   MaxEntWorkspace workspace;
   IRL_RETURN_IF_ERROR(stats.Create(memory.arena(), mdp.sizes, max_length));
   IRL_RETURN_IF_ERROR(workspace.Create(memory.arena(), mdp.sizes, max_length));
-  const MaxEntOptions options;
+  MaxEntOptions options;
+  options.l2 = l2;
   IRL_RETURN_IF_ERROR(ComputeDemonstrationStatistics(mdp, set, hidden, options.discount, stats));
   weights->assign(static_cast<std::size_t>(mdp.num_features()), 0.0);
   OptimizerSummary summary;
   IRL_RETURN_IF_ERROR(SolveMaxEnt(mdp, stats, options, workspace, *weights, &summary));
   *evaluations = summary.evaluations;
+  if (dual != nullptr) {
+    IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, stats, options.discount, *weights, workspace, dual, {}));
+  }
   return Status::kOk;
 }
 
@@ -357,6 +412,29 @@ bool ParseIrlStarStart(const std::string& name, IrlStarStart* start) {
   return ParseByName(name, kValues, IrlStarStartName, start);
 }
 
+const char* ExpertKindName(ExpertKind expert) { return expert == ExpertKind::kOptimal ? "optimal" : "soft"; }
+
+bool ParseExpertKind(const std::string& name, ExpertKind* expert) {
+  constexpr ExpertKind kValues[] = {ExpertKind::kOptimal, ExpertKind::kSoft};
+  return ParseByName(name, kValues, ExpertKindName, expert);
+}
+
+const char* L2MethodName(L2Method method) {
+  switch (method) {
+    case L2Method::kMaxEntDrop: return "maxent_drop";
+    case L2Method::kIrlStar: return "irl_star";
+    case L2Method::kHdemExact: return "hdem_exact";
+    case L2Method::kHdemGibbs: return "hdem_gibbs";
+  }
+  return "unknown";
+}
+
+bool ParseL2Method(const std::string& name, L2Method* method) {
+  constexpr L2Method kValues[] = {L2Method::kMaxEntDrop, L2Method::kIrlStar, L2Method::kHdemExact,
+                                  L2Method::kHdemGibbs};
+  return ParseByName(name, kValues, L2MethodName, method);
+}
+
 const char* FugitiveOcclusionName(FugitiveOcclusion occlusion) {
   switch (occlusion) {
     case FugitiveOcclusion::kNone: return "none";
@@ -431,43 +509,24 @@ const char* RobotActionName(std::int32_t action) {
 
 LearningOutcome RunRandomMdpTrial(const RandomMdpTrial& setup, std::uint64_t seed) {
   LearningOutcome outcome;
-  const RandomMdpOptions options;  // 6 states, 4 actions, 1-3 successors, 4 features
-  if (setup.occluded_states < 0 || setup.occluded_states > options.states || setup.trajectories < 1 ||
+  auto problem = std::make_unique<RandomMdpProblem>();
+  if (setup.occluded_states < 0 || setup.occluded_states > problem->options.states || setup.trajectories < 1 ||
       setup.length < 1) {
     return Failed(Status::kInvalidArgument, outcome);
   }
-  auto storage = std::make_unique<FixedMdp<6, 4, 3, 4>>();
-  std::vector<double> true_weights(static_cast<std::size_t>(options.features));
-  Rng problem_rng(SeedStream(seed, 1));
-  Status status = GenerateRandomMdp(options, problem_rng, *storage, true_weights);
+  Status status = MakeRandomMdpProblem(seed, problem.get());
   if (status != Status::kOk) return Failed(status, outcome);
-  const MdpView mdp = storage->view();
-  std::vector<double> true_reward(mdp.sizes.rows());
-  std::vector<std::int32_t> expert;
-  if ((status = ComputeReward(mdp, true_weights, true_reward)) != Status::kOk ||
-      (status = OptimalPolicy(mdp, true_weights, &expert)) != Status::kOk) {
-    return Failed(status, outcome);
-  }
+  const MdpView mdp = problem->mdp();
+  const std::vector<double>& true_reward = problem->true_reward;
   auto demonstrations = std::make_unique<Demonstrations>();
   Rng demo_rng(SeedStream(seed, 2));
-  if ((status = SampleExpert(mdp, expert, setup.trajectories, setup.length, demo_rng, *demonstrations)) !=
+  if ((status = SampleExpert(mdp, problem->optimal, setup.trajectories, setup.length, demo_rng, *demonstrations)) !=
       Status::kOk) {
     return Failed(status, outcome);
   }
-  // A random permutation of the states; its first `occluded_states` are hidden.
-  std::vector<std::int32_t> order(static_cast<std::size_t>(options.states));
-  for (std::size_t s = 0; s < order.size(); ++s) order[s] = static_cast<std::int32_t>(s);
-  Rng occlusion_rng(SeedStream(seed, 3));
-  for (std::size_t i = order.size() - 1; i > 0; --i) {
-    const std::size_t j = occlusion_rng.UniformBelow(static_cast<std::uint32_t>(i + 1));
-    std::swap(order[i], order[j]);
-  }
-  std::vector<std::uint8_t> hidden(order.size(), 0);
-  std::vector<std::uint8_t> observed(order.size(), 1);
-  for (int k = 0; k < setup.occluded_states; ++k) {
-    hidden[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = 1;
-    observed[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = 0;
-  }
+  std::vector<std::uint8_t> hidden;
+  std::vector<std::uint8_t> observed;
+  R2Occlusion(seed, problem->options.states, setup.occluded_states, &hidden, &observed);
   if ((status = OccludeStates(hidden, *demonstrations)) != Status::kOk) return Failed(status, outcome);
   CountSteps(*demonstrations, &outcome.total_steps, &outcome.hidden_steps);
   const Stopwatch clock;
@@ -477,6 +536,145 @@ LearningOutcome RunRandomMdpTrial(const RandomMdpTrial& setup, std::uint64_t see
   if (status != Status::kOk) return Failed(status, outcome);
   if ((status = Score(mdp, true_reward, outcome.weights, &outcome.metrics)) != Status::kOk) {
     return Failed(status, outcome);
+  }
+  return outcome;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+/// Hidden Data EM as `irl learn --algorithm hdem-exact|hdem-gibbs` runs it: HiddenDataEmOptions'
+/// defaults but for the E-step, the restarts, the L2 weight, the candidates and the seeds.
+/// Sets the learned weights, the EM iterations over all restarts and the kept restart's entropy.
+Status LearnHiddenDataEmWithL2(const MdpView& mdp, const TrajectoryStorage& set, EStepMethod e_step, int restarts,
+                               double l2, std::span<const std::uint8_t> candidates, int max_length,
+                               std::uint64_t seed, std::uint64_t gibbs_seed, std::vector<double>* weights,
+                               int* iterations, double* entropy) {
+  HiddenDataEmOptions options;
+  options.e_step = e_step;
+  options.restarts = restarts;
+  options.m_step.l2 = l2;
+  options.hidden_candidates = candidates;
+  options.seed = seed;
+  options.gibbs.seed = gibbs_seed;
+  const bool sampled = e_step != EStepMethod::kEnumeration && e_step != EStepMethod::kForwardBackward;
+  const std::int32_t chain_steps = sampled ? set.total_steps() : 0;
+  const int block = sampled ? options.gibbs.block_length : 0;
+  Memory memory(HiddenDataEmWorkspace::Bytes(mdp.sizes, max_length, chain_steps, block));
+  HiddenDataEmWorkspace workspace;
+  IRL_RETURN_IF_ERROR(workspace.Create(memory.arena(), mdp.sizes, max_length, chain_steps, block));
+  weights->assign(static_cast<std::size_t>(mdp.num_features()), 0.0);
+  HiddenDataEmSummary summary;
+  IRL_RETURN_IF_ERROR(SolveHiddenDataEm(mdp, set, options, workspace, *weights, &summary));
+  *iterations = summary.iterations;
+  *entropy = summary.best_entropy;
+  return Status::kOk;
+}
+
+double MaxAbs(const std::vector<double>& values) {
+  double m = 0.0;
+  for (const double v : values) m = std::fabs(v) > m ? std::fabs(v) : m;
+  return m;
+}
+
+}  // namespace
+
+L2Outcome RunL2Trial(const L2Trial& setup, std::uint64_t seed) {
+  L2Outcome outcome;
+  auto fail = [&outcome](Status status) {
+    outcome.status = status;
+    outcome.metrics = LearningMetrics{kNan, kNan};
+    outcome.max_abs_weight = kNan;
+    outcome.entropy = kNan;
+    outcome.second_seed_ile = kNan;
+    return outcome;
+  };
+  auto problem = std::make_unique<RandomMdpProblem>();
+  if (setup.occluded_states < 0 || setup.occluded_states > problem->options.states || setup.trajectories < 1 ||
+      setup.length < 1 || setup.restarts < 1 || !(setup.l2 >= 0.0 && std::isfinite(setup.l2))) {
+    return fail(Status::kInvalidArgument);
+  }
+  Status status = MakeRandomMdpProblem(seed, problem.get());
+  if (status != Status::kOk) return fail(status);
+  const MdpView mdp = problem->mdp();
+  // The expert's policy as S x A rows: the optimal one's, or the soft-max policy of soft value
+  // iteration on the true reward at the MDP's discount (what `irl sample --expert soft` draws from).
+  std::vector<double> expert(mdp.sizes.rows());
+  if (setup.expert == ExpertKind::kOptimal) {
+    status = DeterministicToStochastic(mdp, problem->optimal, expert);
+  } else {
+    Memory memory(SoftValueIterationWorkspace::Bytes(mdp.num_states(), mdp.num_actions()));
+    SoftValueIterationWorkspace soft;
+    std::vector<double> values(static_cast<std::size_t>(mdp.num_states()));
+    status = soft.Create(memory.arena(), mdp.num_states(), mdp.num_actions());
+    if (status == Status::kOk) {
+      status = SolveSoftValueIteration(mdp, problem->true_reward, SoftValueIterationOptions{}, soft, values, expert,
+                                       nullptr);
+    }
+  }
+  if (status != Status::kOk) return fail(status);
+  auto demonstrations = std::make_unique<Demonstrations>();
+  Rng demo_rng(SeedStream(seed, 2));
+  if ((status = SamplePolicy(mdp, expert, setup.trajectories, setup.length, demo_rng, *demonstrations)) !=
+      Status::kOk) {
+    return fail(status);
+  }
+  std::vector<std::uint8_t> hidden;
+  std::vector<std::uint8_t> observed;
+  R2Occlusion(seed, problem->options.states, setup.occluded_states, &hidden, &observed);
+  if ((status = OccludeStates(hidden, *demonstrations)) != Status::kOk) return fail(status);
+  CountSteps(*demonstrations, &outcome.total_steps, &outcome.hidden_steps);
+
+  const int length = setup.length;
+  double bound = 0.0;  // the optimiser's bound on |weight|; 0: none
+  const Stopwatch clock;
+  switch (setup.method) {
+    case L2Method::kMaxEntDrop:
+      bound = MaxEntOptions{}.optimizer.max_magnitude;
+      status = LearnMaxEnt(mdp, *demonstrations, HiddenSteps::kDropHidden, length, &outcome.weights,
+                           &outcome.iterations, setup.l2, &outcome.entropy);
+      break;
+    case L2Method::kIrlStar:
+      outcome.entropy = kNan;
+      status = LearnIrlStar(mdp, *demonstrations, observed, length, 0, IrlStarStart::kZero, SeedStream(seed, 4),
+                            &outcome.weights, &outcome.iterations);
+      break;
+    case L2Method::kHdemExact:
+    case L2Method::kHdemGibbs:
+      bound = HiddenDataEmOptions{}.m_step.optimizer.max_magnitude;
+      status = LearnHiddenDataEmWithL2(
+          mdp, *demonstrations,
+          setup.method == L2Method::kHdemExact ? EStepMethod::kForwardBackward : EStepMethod::kGibbs,
+          setup.restarts, setup.l2, hidden, length, SeedStream(seed, 4), SeedStream(seed, 5), &outcome.weights,
+          &outcome.iterations, &outcome.entropy);
+      break;
+  }
+  outcome.seconds = clock.Seconds();
+  if (status != Status::kOk) return fail(status);
+  outcome.max_abs_weight = MaxAbs(outcome.weights);
+  outcome.at_cap = bound > 0.0 && outcome.max_abs_weight >= bound;
+  if ((status = Score(mdp, problem->true_reward, outcome.weights, &outcome.metrics)) != Status::kOk) {
+    return fail(status);
+  }
+  outcome.second_seed_ile = kNan;
+  if (setup.method == L2Method::kHdemExact) {
+    // The same learner from a second seed: other starting weights for every restart.
+    std::vector<double> second;
+    int iterations = 0;
+    double entropy = 0.0;
+    status = LearnHiddenDataEmWithL2(mdp, *demonstrations, EStepMethod::kForwardBackward, setup.restarts, setup.l2,
+                                     hidden, length, SeedStream(seed, 6), SeedStream(seed, 5), &second, &iterations,
+                                     &entropy);
+    std::vector<std::int32_t> first_policy;
+    std::vector<std::int32_t> second_policy;
+    LearningMetrics second_metrics{};
+    if (status == Status::kOk) status = OptimalPolicy(mdp, outcome.weights, &first_policy);
+    if (status == Status::kOk) status = OptimalPolicy(mdp, second, &second_policy);
+    if (status == Status::kOk) status = Score(mdp, problem->true_reward, second, &second_metrics);
+    if (status != Status::kOk) return fail(status);
+    outcome.second_seed_same_policy = first_policy == second_policy;
+    outcome.second_seed_ile = second_metrics.ile;
   }
   return outcome;
 }

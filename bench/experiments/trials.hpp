@@ -1,8 +1,9 @@
 #pragma once
 /// \file
-/// One trial of each reproduction experiment (R1-R9, R16-R18 of REPRODUCTION.md) as a plain function of
-/// its setup and a seed. The sweeps run many of them and write the CSV rows; the reproduction
-/// tests run a few and assert the dissertation's claims on the numbers.
+/// One trial of each reproduction experiment (R1-R9, R16-R18 of REPRODUCTION.md, and the L2
+/// sweep that chooses the default L2 weight and restarts) as a plain function of its setup and
+/// a seed. The sweeps run many of them and write the CSV rows; the reproduction tests run a few
+/// and assert the dissertation's claims on the numbers.
 ///
 /// Seeds. A trial draws the problem (a random MDP), the expert's demonstrations, the occlusion
 /// and the learner's own randomness from separate streams of its one seed (SeedStream), so
@@ -82,6 +83,76 @@ struct RandomMdpTrial {
 };
 
 [[nodiscard]] LearningOutcome RunRandomMdpTrial(const RandomMdpTrial& setup, std::uint64_t seed);
+
+// ---------------------------------------------------------------------------------------------
+// L2: the weight of the MaxEnt L2 term and the restarts of Hidden Data EM
+// ---------------------------------------------------------------------------------------------
+
+/// Who demonstrates.
+enum class ExpertKind : std::uint8_t {
+  kOptimal,  ///< the optimal deterministic policy of value iteration (`irl sample --expert optimal`)
+  kSoft,     ///< the stationary soft-max policy of discounted soft value iteration (`--expert soft`)
+};
+
+/// "optimal" or "soft".
+[[nodiscard]] const char* ExpertKindName(ExpertKind expert);
+[[nodiscard]] bool ParseExpertKind(const std::string& name, ExpertKind* expert);
+
+/// The learners compared in the L2 sweep, as `irl learn --algorithm` names them.
+enum class L2Method : std::uint8_t {
+  kMaxEntDrop,  ///< MaxEnt with the hidden steps dropped, from zero weights, with the L2 term
+  kIrlStar,     ///< IRL* told which states are unobserved; it has no L2 term
+  kHdemExact,   ///< Hidden Data EM, forward-backward E-step, the hidden states as candidates
+  kHdemGibbs,   ///< Hidden Data EM, single-site Gibbs E-step with GibbsOptions' defaults
+};
+
+/// "maxent_drop", "irl_star", "hdem_exact", "hdem_gibbs" (the CSV's names; ParseL2Method also
+/// takes the `irl` program's "maxent-drop" etc.).
+[[nodiscard]] const char* L2MethodName(L2Method method);
+[[nodiscard]] bool ParseL2Method(const std::string& name, L2Method* method);
+
+/// R2's problem with two experts: the random 6 x 4 MDP of RunRandomMdpTrial (same generator,
+/// features and seed streams), `trajectories` trajectories of `length` steps from `expert`,
+/// and the first `occluded_states` states of R2's random permutation hidden in every
+/// trajectory (so with the optimal expert and IRL* this is R2's trial at that point). The
+/// soft expert's trajectories are drawn from the same stream as the optimal one's. The hidden
+/// states are Hidden Data EM's candidates (`irl learn --hidden-states`) and IRL*'s unobserved
+/// states. The learners run with the options `irl learn` gives them (the library's defaults) but
+/// for `l2` (MaxEnt and both Hidden Data EMs) and `restarts` (Hidden Data EM). Hidden Data EM
+/// with the exact E-step runs a second time with the same options from another seed, and the
+/// two learned rewards' optimal policies are compared.
+struct L2Trial {
+  ExpertKind expert = ExpertKind::kOptimal;
+  L2Method method = L2Method::kHdemExact;
+  double l2 = 0.0;
+  int restarts = 1;  ///< Hidden Data EM's (HiddenDataEmOptions' default)
+  int trajectories = 10;
+  int length = 10;
+  int occluded_states = 2;
+};
+
+struct L2Outcome {
+  Status status = Status::kOk;
+  LearningMetrics metrics{};   ///< of the learned reward's optimal policy
+  double max_abs_weight = 0.0;  ///< largest |weight| learned
+  /// Some |weight| reached the bound of the M-step's optimiser (AegOptions::max_magnitude, where
+  /// MinimizeAeg caps w+ and w-); always false for IRL*, whose Nelder-Mead has no bound.
+  bool at_cap = false;
+  /// The unregularised MaxEnt dual at the learned weights (the entropy Hidden Data EM keeps its
+  /// restart by; for MaxEnt the dual of the dropped-step statistics); NaN for IRL*.
+  double entropy = 0.0;
+  double seconds = 0.0;  ///< time in the learner (the first run only, for Hidden Data EM exact)
+  int iterations = 0;    ///< optimiser evaluations (MaxEnt, IRL*) or EM iterations over all restarts
+  int total_steps = 0;
+  int hidden_steps = 0;
+  /// Hidden Data EM exact only (false and NaN for the others): whether the second seed's run
+  /// learned a reward with the same optimal policy in every state, and that run's ILE.
+  bool second_seed_same_policy = false;
+  double second_seed_ile = 0.0;
+  std::vector<double> weights;
+};
+
+[[nodiscard]] L2Outcome RunL2Trial(const L2Trial& setup, std::uint64_t seed);
 
 // ---------------------------------------------------------------------------------------------
 // R3, R4, R5: the fugitive grid (Fig. 4.4)

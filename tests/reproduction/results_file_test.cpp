@@ -202,6 +202,14 @@ TEST(Flags, ParsesValuesListsAndBooleansAndRejectsWhatItDoesNotKnow) {
   EXPECT_EQ(error, "");
   EXPECT_EQ(flags.Int("trials", 1, 6, 10, &error), 1);
   EXPECT_NE(error.find("--trials"), std::string::npos);
+  const char* weights[] = {"prog", "l2", "--points", "0,1e-4,0.03"};
+  Flags listed;
+  ASSERT_EQ(listed.Parse(4, const_cast<char**>(weights), 2, {"points"}, {}), "");
+  error.clear();
+  EXPECT_EQ(listed.DoubleList("points", {}, 0.0, 1.0, &error), (std::vector<double>{0.0, 1e-4, 0.03}));
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(listed.DoubleList("points", {0.5}, 0.0, 0.01, &error), (std::vector<double>{0.5}));
+  EXPECT_NE(error.find("--points"), std::string::npos);
   const char* unknown[] = {"prog", "r1", "--tirals", "5"};
   Flags bad;
   EXPECT_NE(bad.Parse(4, const_cast<char**>(unknown), 2, {"trials"}, {}), "");

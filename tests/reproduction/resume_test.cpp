@@ -236,7 +236,11 @@ INSTANTIATE_TEST_SUITE_P(
                    "--sgd-iterations", "10", "--trials", "2"},
                   8},
         SweepCase{"r16", {"--trajectories", "1", "--length", "2", "--trials", "3"}, 6},  // 2 conditions x 3
-        SweepCase{"r18", {"--trajectories", "1", "--length", "2", "--repeats", "1", "--trials", "2"}, 6}),  // 3 x 2
+        SweepCase{"r18", {"--trajectories", "1", "--length", "2", "--repeats", "1", "--trials", "2"}, 6},  // 3 x 2
+        // 2 experts x (IRL* + 2 L2 weights x (MaxEnt, Hidden Data EM exact at 1 restart count, Gibbs)) x 1
+        SweepCase{"l2",
+                  {"--points", "0,0.01", "--restarts", "1", "--trajectories", "2", "--length", "3", "--trials", "1"},
+                  14}),
     [](const ::testing::TestParamInfo<SweepCase>& info) { return std::string(info.param.name); });
 
 /// The program's `--help` text ("" if it did not exit with status 0).
@@ -253,19 +257,22 @@ std::string HelpText() {
 
 TEST(ExperimentProgram, ListsExactlyTheSweepsTestedHere) {
   const std::string help = HelpText();
-  // The experiment list: lines "  rN  Fig. ..." between "experiments:" and "flags:".
+  // The experiment list: lines "  rN  Fig. ..." (and "  l2  defaults ...") between
+  // "experiments:" and "flags:".
   const std::size_t begin = help.find("experiments:\n");
   const std::size_t end = help.find("\nflags:");
   ASSERT_NE(begin, std::string::npos) << help;
   ASSERT_NE(end, std::string::npos) << help;
-  std::istringstream lines(help.substr(begin, end - begin));
+  const std::size_t list_begin = begin + std::string("experiments:\n").size();
+  std::istringstream lines(help.substr(list_begin, end - list_begin));
   std::vector<std::string> listed;
   for (std::string line; std::getline(lines, line);) {
     std::istringstream words(line);
     std::string first;
-    if (words >> first && first.size() >= 2 && first[0] == 'r') listed.push_back(first);
+    if (line.rfind("  ", 0) == 0 && words >> first) listed.push_back(first);
   }
-  EXPECT_EQ(listed, (std::vector<std::string>{"r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r16", "r18"}));
+  EXPECT_EQ(listed,
+            (std::vector<std::string>{"r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r16", "r18", "l2"}));
 }
 
 // Every flag that `--help` lists for a sweep is one the sweep accepts. Each is passed with the
@@ -284,7 +291,7 @@ TEST(ExperimentProgram, AcceptsEveryFlagItsHelpLists) {
   for (std::string line; std::getline(lines, line);) {
     // "  r8: --points K,K,... (occluded states), --methods ..."
     const std::size_t colon = line.find(':');
-    if (line.rfind("  r", 0) != 0 || colon == std::string::npos) continue;
+    if (line.rfind("  ", 0) != 0 || colon == std::string::npos) continue;
     const std::string sweep = line.substr(2, colon - 2);
     for (std::size_t at = line.find("--", colon); at != std::string::npos; at = line.find("--", at + 2)) {
       std::size_t stop = at + 2;
@@ -301,8 +308,8 @@ TEST(ExperimentProgram, AcceptsEveryFlagItsHelpLists) {
     }
   }
   std::filesystem::remove_all(dir);
-  // r1 3, r2 4, r3 3, r4 3, r5 2, r6 7, r7 3, r8 8, r9 7, r16 4, r18 3.
-  EXPECT_EQ(checked, 47);
+  // r1 3, r2 4, r3 3, r4 3, r5 2, r6 7, r7 3, r8 8, r9 7, r16 4, r18 3, l2 5.
+  EXPECT_EQ(checked, 52);
 }
 
 class FlagChecks : public ::testing::Test {
