@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Draws the figure of one experiment sweep (R1-R9, R16-R18 of REPRODUCTION.md) from its CSV.
+"""Draws the figure of one experiment sweep (R1-R9, R16-R18 of REPRODUCTION.md, and l2) from its CSV.
 
     python3 tools/plot_experiment.py build/host-release/experiments/r1.csv --out docs/gallery/r1.png
 
@@ -11,7 +11,9 @@ R8 a logarithmic ILE axis as Fig. 7.13 does; R9 draws time against trajectory le
 least-squares line per M-step, to show how linear it is. R16 (covering R17) draws the learned
 transition-feature probabilities of both patrollers with the two-tailed t-tests of left against
 right wheel; R18 the agreement of the exact and Bernstein solvers and their solve times, log-log
-as Fig. 7.19. Failed or capped trials are counted in the
+as Fig. 7.19; l2 the mean ILE of each learner against the L2 weight (log axis, 0 at its left edge),
+one panel per expert, and how often Hidden Data EM exact from a second seed learns the same
+policy. Failed or capped trials are counted in the
 figure's notes, never silently dropped.
 
 Needs python3 and matplotlib (Debian: python3-matplotlib).
@@ -108,6 +110,8 @@ def config_value(rows, key):
 
 def detect(columns, rows):
     cols = set(columns)
+    if "second_seed_same_policy" in cols:
+        return "l2"
     if "j_left_wheel" in cols:
         return "r16"
     if "constraints_nominal" in cols:
@@ -125,7 +129,7 @@ def detect(columns, rows):
         return "r7"
     if "trajectories" in cols and "ile" in cols:
         return "r1"
-    raise BadInput("the columns %s are not those of an R1-R9, R16 or R18 sweep" % ",".join(columns))
+    raise BadInput("the columns %s are not those of an R1-R9, R16, R18 or l2 sweep" % ",".join(columns))
 
 
 def failure_note(rows, key_columns):
@@ -395,6 +399,119 @@ def plot_m_step_time(rows, out, source):
 
 
 # ---------------------------------------------------------------------------------------------
+# l2: the L2 weight and the restarts of Hidden Data EM
+
+L2_LABELS = {"maxent_drop": "MaxEnt (hidden steps dropped)", "irl_star": "IRL* (no L2 term)",
+             "hdem_exact": "Hidden Data EM exact", "hdem_gibbs": "Hidden Data EM Gibbs"}
+L2_COLOURS = {"maxent_drop": "tab:red", "irl_star": "tab:blue", "hdem_exact": "tab:green", "hdem_gibbs": "tab:purple"}
+RESTART_STYLES = ["-", "--", ":", "-."]
+
+
+def l2_label(value):
+    return "0" if value == 0 else "%g" % value
+
+
+def plot_l2(rows, out, source):
+    """l2: mean ILE against the L2 weight per expert, and how often a second seed agrees."""
+    ok = [r for r in rows if r["status"] == "ok"]
+    weights = sorted({number(r["l2"]) for r in ok if r["l2"] != "none"})
+    positive = [w for w in weights if w > 0]
+    zero_at = (min(positive) if positive else 1e-4) / 10.0
+    ticks = [zero_at if w == 0 else w for w in weights]
+    experts = [e for e in ("optimal", "soft") if any(r["expert"] == e for r in ok)]
+    restarts = sorted({int(r["restarts"]) for r in ok if r["method"] == "hdem_exact"})
+    fig, axes = plt.subplots(1, len(experts) + 1, figsize=(5.4 * (len(experts) + 1), 5.6))
+    lines = []
+    dropped = []
+
+    def plural(n):
+        return "%d restart%s" % (n, "s" if n > 1 else "")
+
+    def series(expert, method, restart=None):
+        subset = [r for r in ok if r["expert"] == expert and r["method"] == method and r["l2"] != "none"
+                  and (restart is None or int(r["restarts"]) == restart)]
+        groups = group(subset, ["l2"], "ile")
+        return sorted((number(k[0]), *mean_sd(v)) for k, v in groups.items())
+
+    def x_axis(ax):
+        ax.set_xscale("log")
+        ax.set_xticks(ticks)
+        ax.set_xticklabels([l2_label(w) for w in weights], fontsize=7)
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        ax.set_xlabel("L2 weight (0 drawn at the left edge)")
+        ax.grid(alpha=0.3, which="both")
+
+    for ax, expert in zip(axes, experts):
+        # Gibbs first, so that the exact E-step's line, which it mostly coincides with, stays visible.
+        for method in ("maxent_drop", "hdem_gibbs", "hdem_exact"):
+            for i, restart in enumerate(restarts if method == "hdem_exact" else [None]):
+                points = series(expert, method, restart)
+                if not points:
+                    continue
+                name = L2_LABELS[method] + ("" if restart is None else ", " + plural(restart))
+                # A log axis cannot show a mean of 0 or the part of a bar below 0.
+                dropped += ["%s %s at %s" % (expert, name, l2_label(p[0])) for p in points if not p[1] > 0]
+                points = [p for p in points if p[1] > 0]
+                se = [p[2] / math.sqrt(p[3]) for p in points]
+                ax.errorbar([zero_at if p[0] == 0 else p[0] for p in points], [p[1] for p in points],
+                            yerr=[[e if p[1] - e > 0 else 0.0 for p, e in zip(points, se)], se], marker="o",
+                            ms=3.5 if method != "hdem_gibbs" else 6, capsize=2, color=L2_COLOURS[method],
+                            linestyle=RESTART_STYLES[i % len(RESTART_STYLES)], linewidth=1.6 if i == 0 else 1.0,
+                            alpha=1.0 if i == 0 else 0.75, fillstyle="full" if method != "hdem_gibbs" else "none",
+                            label=name)
+        star = [number(r["ile"]) for r in ok if r["expert"] == expert and r["method"] == "irl_star"]
+        if star:
+            m, sd, n = mean_sd(star)
+            ax.axhline(m, color=L2_COLOURS["irl_star"], linestyle="-.", label=L2_LABELS["irl_star"])
+            if n > 1:
+                ax.axhspan(m - sd / math.sqrt(n), m + sd / math.sqrt(n), color=L2_COLOURS["irl_star"], alpha=0.1)
+        x_axis(ax)
+        ax.set_yscale("log")
+        ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(base=10, subs=(1.0, 2.0, 3.0, 5.0)))
+        ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_ylabel("mean ILE (log scale; bars one standard error)")
+        ax.set_title("%s expert" % expert, fontsize=10)
+    # How often Hidden Data EM exact from a second seed learns a reward with the same optimal policy.
+    ax = axes[-1]
+    lowest = 1.0
+    for j, expert in enumerate(experts):
+        agreement = []
+        for i, restart in enumerate(restarts):
+            subset = [r for r in ok if r["expert"] == expert and r["method"] == "hdem_exact"
+                      and int(r["restarts"]) == restart and r["second_seed_same_policy"] != ""]
+            groups = group(subset, ["l2"], "second_seed_same_policy")
+            points = sorted((number(k[0]), *mean_sd(v)) for k, v in groups.items())
+            if not points:
+                continue
+            lowest = min([lowest] + [p[1] for p in points])
+            ax.plot([zero_at if p[0] == 0 else p[0] for p in points], [p[1] for p in points], marker="os"[j % 2],
+                    ms=4, color=["tab:green", "tab:orange"][j % 2], linestyle=RESTART_STYLES[i % len(RESTART_STYLES)],
+                    label="%s expert, %s" % (expert, plural(restart)))
+            agree = sum(int(number(r["second_seed_same_policy"])) for r in subset)
+            agreement.append("%s %d of %d" % (plural(restart), agree, len(subset)))
+        lines.append("%s expert, Hidden Data EM exact, runs (trials x L2 weights) where a second seed gives the same "
+                     "policy: %s" % (expert, "; ".join(agreement)))
+    x_axis(ax)
+    ax.set_ylabel("share of trials")
+    ax.set_ylim(min(0.8, lowest - 0.05), 1.01)
+    ax.set_title("Hidden Data EM exact: a second seed learns\nthe same optimal policy", fontsize=9)
+    ax.legend(fontsize=7, loc="lower left")
+    capped = defaultdict(int)
+    for r in ok:
+        if r["at_cap"] == "1":
+            capped[(r["expert"], r["method"], r["restarts"], r["l2"])] += 1
+    if capped:
+        lines.append("trials with a weight at the optimiser's bound (expert, method, restarts, L2: trials): "
+                     + ", ".join("%s %s %s %s: %d" % (k + (n,)) for k, n in sorted(capped.items())))
+    if dropped:
+        lines.append("mean ILE 0, not drawn on the log axis: " + ", ".join(dropped))
+    fig.suptitle("l2: MaxEnt, IRL* and Hidden Data EM on random 6x4 MDPs with hidden states, by L2 weight")
+    finish(fig, out, source, rows, ["expert", "method", "l2", "restarts"], extra=lines,
+           legend=axes[0].get_legend_handles_labels())
+
+
+# ---------------------------------------------------------------------------------------------
 # R16-R18: the t-test (own Student-t tail, no SciPy) and the two figures.
 
 
@@ -585,7 +702,8 @@ def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("csv", help="a results file written by irl_experiment")
     parser.add_argument("--out", help="the PNG to write (default: the CSV's name with .png)")
-    parser.add_argument("--experiment", choices=["r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r16", "r18"],
+    parser.add_argument("--experiment",
+                        choices=["r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r16", "r18", "l2"],
                         help="which figure to draw (default: recognised from the columns)")
     args = parser.parse_args(argv)
     out = args.out or os.path.splitext(args.csv)[0] + ".png"
@@ -610,6 +728,8 @@ def main(argv):
             plot_patrol_wheels(rows, out, args.csv)
         elif experiment == "r18":
             plot_solver_agreement(rows, out, args.csv)
+        elif experiment == "l2":
+            plot_l2(rows, out, args.csv)
         else:
             plot_ball_sorting(rows, out, args.csv)
     except (BadInput, KeyError) as e:
