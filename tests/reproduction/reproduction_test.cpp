@@ -1,6 +1,7 @@
 // Small seeded versions of the experiments R1-R9 and R16-R18 (REPRODUCTION.md), each asserting its claim on
-// numbers. Trial seeds 1, 2, ... are the sweeps' trials 0, 1, ... (irl_experiment --seed 1, the
-// default), so every number here is also a row of the full sweep's CSV.
+// numbers, and of the l2 sweep that the learners' default L2 weight and restarts are chosen from.
+// Trial seeds 1, 2, ... are the sweeps' trials 0, 1, ... (irl_experiment --seed 1, the default), so
+// every number here is also a row of the full sweep's CSV.
 //
 // Where the dissertation's claim does not hold in this code base, the test asserts what does
 // hold and says so in a comment marked DISCREPANCY.
@@ -622,6 +623,122 @@ TEST(R18SolverAgreement, ProbabilitiesAgreeAndBernsteinWorkDoesNotGrowWithTheCon
   // of constraints; what is asserted is that its Newton iterations do not grow with them.
   EXPECT_LE(bernstein_iterations[2], bernstein_iterations[0] + 5);
   EXPECT_LE(bernstein_iterations[1], bernstein_iterations[0] + 5);
+}
+
+// ---------------------------------------------------------------------------------------------
+// l2: the L2 weight of MaxEnt and Hidden Data EM, and Hidden Data EM's restarts
+// ---------------------------------------------------------------------------------------------
+
+/// Trials 0-19 of the default-size sweep (irl_experiment l2, 50 trials).
+constexpr int kL2Trials = 20;
+/// The L2 weight that the sweep recommends as the default (docs/gallery/README.md, row l2).
+/// Over the --full sweep's 200 trials it gives Hidden Data EM exact (1 restart) the lowest mean
+/// ILE of the grid for both experts (optimal 0.532, soft 3.386).
+constexpr double kRecommendedL2 = 0.03;
+
+/// One learner of the l2 sweep at one L2 weight over trial seeds 1..kL2Trials.
+struct L2Point {
+  std::vector<L2Outcome> outcomes;
+  [[nodiscard]] double mean_ile() const {
+    std::vector<double> v;
+    for (const L2Outcome& o : outcomes) v.push_back(o.metrics.ile);
+    return Mean(v);
+  }
+  /// Trials in which some weight reached the optimiser's bound.
+  [[nodiscard]] int at_cap() const {
+    int n = 0;
+    for (const L2Outcome& o : outcomes) n += o.at_cap ? 1 : 0;
+    return n;
+  }
+  [[nodiscard]] double largest_weight() const {
+    double m = 0.0;
+    for (const L2Outcome& o : outcomes) m = std::max(m, o.max_abs_weight);
+    return m;
+  }
+  /// Trials in which Hidden Data EM exact from a second seed learned the same optimal policy.
+  [[nodiscard]] int same_policy() const {
+    int n = 0;
+    for (const L2Outcome& o : outcomes) n += o.second_seed_same_policy ? 1 : 0;
+    return n;
+  }
+};
+
+L2Point L2Runs(ExpertKind expert, L2Method method, double l2) {
+  L2Point p;
+  for (int t = 0; t < kL2Trials; ++t) {
+    L2Trial setup;
+    setup.expert = expert;
+    setup.method = method;
+    setup.l2 = l2;
+    const auto seed = static_cast<std::uint64_t>(1 + t);
+    p.outcomes.push_back(RunL2Trial(setup, seed));
+    EXPECT_EQ(p.outcomes.back().status, Status::kOk)
+        << L2MethodName(method) << ", seed " << seed << ": " << StatusMessage(p.outcomes.back().status);
+  }
+  return p;
+}
+
+TEST(L2Sweep, WithTheOptimalExpertIrlStarIsR2AtTwoOccludedStates) {
+  // The same MDP, demonstrations and hidden states as R2's trial with 2 occluded states, and
+  // IRL* is deterministic: the same weights and scores.
+  const L2Point star = L2Runs(ExpertKind::kOptimal, L2Method::kIrlStar, 0.0);
+  const Point r2 = RandomMdpPoint(10, 2, kL2Trials);
+  for (int t = 0; t < kL2Trials; ++t) {
+    const auto i = static_cast<std::size_t>(t);
+    EXPECT_EQ(star.outcomes[i].weights, r2.outcomes[i].weights) << "trial " << t;
+    EXPECT_EQ(star.outcomes[i].metrics.ile, r2.outcomes[i].metrics.ile) << "trial " << t;
+    EXPECT_EQ(star.outcomes[i].hidden_steps, r2.outcomes[i].hidden_steps) << "trial " << t;
+    EXPECT_GT(star.outcomes[i].hidden_steps, 0) << "trial " << t;
+  }
+}
+
+TEST(L2Sweep, WithoutTheL2TermAnOptimalExpertsWeightsReachTheCapAndWithItTheyStaySmall) {
+  // A deterministic expert's counts lie on the boundary of what a soft-max policy can match, so
+  // the unregularised dual has no minimum: the weights run into MinimizeAeg's bound (1e4).
+  const L2Point maxent_free = L2Runs(ExpertKind::kOptimal, L2Method::kMaxEntDrop, 0.0);
+  const L2Point em_free = L2Runs(ExpertKind::kOptimal, L2Method::kHdemExact, 0.0);
+  const L2Point maxent = L2Runs(ExpertKind::kOptimal, L2Method::kMaxEntDrop, kRecommendedL2);
+  const L2Point em = L2Runs(ExpertKind::kOptimal, L2Method::kHdemExact, kRecommendedL2);
+  const L2Point soft_free = L2Runs(ExpertKind::kSoft, L2Method::kHdemExact, 0.0);
+  std::printf("l2, optimal expert: trials at the cap without L2: MaxEnt %d, Hidden Data EM %d of %d; largest "
+              "|weight| at L2 %g: MaxEnt %.3g, Hidden Data EM %.3g; soft expert without L2: %.3g\n",
+              maxent_free.at_cap(), em_free.at_cap(), kL2Trials, kRecommendedL2, maxent.largest_weight(),
+              em.largest_weight(), soft_free.largest_weight());
+  // Measured: at the cap without L2 in 11 (MaxEnt) and 5 (Hidden Data EM) of 20 trials (the
+  // sweep: 30 and 15 of 50, 111 and 57 of 200); at L2 0.03 the largest |weight| is 4.71 and
+  // 2.88; soft expert without L2, 1.63.
+  EXPECT_GE(maxent_free.at_cap(), 1);
+  EXPECT_GE(em_free.at_cap(), 1);
+  EXPECT_EQ(maxent.at_cap(), 0);
+  EXPECT_EQ(em.at_cap(), 0);
+  EXPECT_LT(maxent.largest_weight(), 10.0);
+  EXPECT_LT(em.largest_weight(), 5.0);
+  // A soft expert's counts are inside: its weights stay near the true ones (|w| <= 1) without it.
+  EXPECT_EQ(soft_free.at_cap(), 0);
+  EXPECT_LT(soft_free.largest_weight(), 3.0);
+}
+
+TEST(L2Sweep, AtTheRecommendedWeightHiddenDataEmErrsAtMostHalfAsMuchAsMaxEntAndNoMoreThanIrlStar) {
+  for (const ExpertKind expert : {ExpertKind::kOptimal, ExpertKind::kSoft}) {
+    SCOPED_TRACE(ExpertKindName(expert));
+    const L2Point em = L2Runs(expert, L2Method::kHdemExact, kRecommendedL2);
+    const L2Point gibbs = L2Runs(expert, L2Method::kHdemGibbs, kRecommendedL2);
+    const L2Point maxent = L2Runs(expert, L2Method::kMaxEntDrop, kRecommendedL2);
+    const L2Point star = L2Runs(expert, L2Method::kIrlStar, 0.0);
+    std::printf("l2, %s expert at L2 %g: mean ILE Hidden Data EM exact %.3f, Gibbs %.3f, MaxEnt %.3f, IRL* %.3f; "
+                "a second seed gives the same policy in %d of %d trials\n",
+                ExpertKindName(expert), kRecommendedL2, em.mean_ile(), gibbs.mean_ile(), maxent.mean_ile(),
+                star.mean_ile(), em.same_policy(), kL2Trials);
+    // Measured: optimal expert, mean ILE Hidden Data EM exact 0.540, Gibbs 0.540, MaxEnt 2.502,
+    // IRL* 3.188; soft expert 1.408, 1.408, 3.997, 21.135; the second seed agrees in 20 of 20
+    // trials for both. The sweep (50 trials): optimal 0.375 / 0.375 / 4.162 / 4.871, soft
+    // 2.475 / 2.488 / 8.574 / 20.234; --full (200): optimal 0.532 / 0.540 / 4.508 / 4.493, soft
+    // 3.386 / 3.466 / 9.249 / 23.628.
+    EXPECT_LE(em.mean_ile(), 0.5 * maxent.mean_ile());
+    EXPECT_LE(em.mean_ile(), star.mean_ile());
+    EXPECT_LE(gibbs.mean_ile(), 1.25 * em.mean_ile());
+    EXPECT_GE(em.same_policy(), kL2Trials - 1);
+  }
 }
 
 }  // namespace
