@@ -455,7 +455,7 @@ bool MakeL2Sweep(const ExperimentInfo& info, const Flags& flags, Sweep* sweep, s
   std::uint64_t seed = 0;
   if (!TrialCounts(info, flags, &trials, &seed, error)) return false;
   const std::vector<double> weights =
-      flags.DoubleList("points", {0.0, 1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1}, 0.0, 1e6, error);
+      flags.DoubleList("points", {0.0, 0.01, 0.1, 0.3, 1.0, 3.0, 10.0}, 0.0, 1e6, error);
   const std::vector<int> restarts = flags.IntList("restarts", {1, 3, 10}, 1, 1000, error);
   L2Trial base;
   base.trajectories = static_cast<int>(flags.Int("trajectories", base.trajectories, 1, 500, error));
@@ -540,7 +540,7 @@ const std::vector<ExperimentInfo>& Experiments() {
        "--trajectories N, --length L, --damaged-wheel P (J's left wheel), --first-visible-cell C (covers R17)"},
       {"r18", "Fig. 7.19", 1110, 1110, "--trajectories N, --length L, --repeats K (solves timed per trial)"},
       {"l2", "defaults", 50, 200,
-       "--points X,X,... (L2 weights, default 0,1e-4,1e-3,3e-3,1e-2,3e-2,0.1), --restarts R,R,... (Hidden Data "
+       "--points X,X,... (L2 prior precisions, default 0,0.01,0.1,0.3,1,3,10), --restarts R,R,... (Hidden Data "
        "EM exact, default 1,3,10), --trajectories N, --length L, --occluded-states K (hidden: the first K, default "
        "2, of R2's random permutation of the states, drawn from each trial's seed)"},
   };

@@ -173,7 +173,8 @@ void CountSteps(const TrajectoryStorage& set, int* total, int* hidden) {
 /// defaults but for the L2 weight `l2`. If `dual` is not null it receives the unregularised
 /// dual at the learned weights.
 Status LearnMaxEnt(const MdpView& mdp, const TrajectoryStorage& set, HiddenSteps hidden, int max_length,
-                   std::vector<double>* weights, int* evaluations, double l2 = 0.0, double* dual = nullptr) {
+                   std::vector<double>* weights, int* evaluations, double l2 = MaxEntOptions{}.l2,
+                   double* dual = nullptr) {
   Memory memory(DemonstrationStatistics::Bytes(mdp.sizes, max_length) + MaxEntWorkspace::Bytes(mdp.sizes, max_length));
   DemonstrationStatistics stats;
   MaxEntWorkspace workspace;
@@ -216,7 +217,8 @@ Status LearnIrlStar(const MdpView& mdp, const TrajectoryStorage& set, std::span<
 
 /// Hidden Data EM with the forward-backward E-step; `candidates` as HiddenDataEmOptions.
 Status LearnHiddenDataEm(const MdpView& mdp, const TrajectoryStorage& set, std::span<const std::uint8_t> candidates,
-                         int max_length, std::uint64_t seed, std::vector<double>* weights, int* iterations) {
+                         int max_length, std::uint64_t seed, std::vector<double>* weights, int* iterations,
+                         double l2 = MaxEntOptions{}.l2) {
   Memory memory(HiddenDataEmWorkspace::Bytes(mdp.sizes, max_length));
   HiddenDataEmWorkspace workspace;
   IRL_RETURN_IF_ERROR(workspace.Create(memory.arena(), mdp.sizes, max_length));
@@ -227,6 +229,7 @@ Status LearnHiddenDataEm(const MdpView& mdp, const TrajectoryStorage& set, std::
   // The M-step solves the same program as LearnMaxEnt, with the same optimiser settings, so that
   // without occlusion (where Hidden Data EM reduces to MaxEnt IRL) the two coincide (R3).
   options.m_step = MaxEntOptions{};
+  options.m_step.l2 = l2;
   weights->assign(static_cast<std::size_t>(mdp.num_features()), 0.0);
   HiddenDataEmSummary summary;
   IRL_RETURN_IF_ERROR(SolveHiddenDataEm(mdp, set, options, workspace, *weights, &summary));
@@ -337,6 +340,7 @@ MStepOutcome MStepTrialOn(const MStepTrial& setup, std::uint64_t seed) {
   em.stochastic.iterations = setup.sgd_iterations;
   em.stochastic.policy = setup.sgd_policy;
   em.stochastic.visitation = setup.sgd_visitation;
+  em.m_step.l2 = setup.l2;
   em.restarts = 1;
   em.max_iterations = setup.em_iterations;
   em.weight_tolerance = setup.weight_tolerance;
@@ -734,11 +738,11 @@ LearningOutcome RunFugitiveTrial(const FugitiveTrial& setup, std::uint64_t seed)
   switch (setup.learner) {
     case Learner::kMaxEntDrop:
       status = LearnMaxEnt(mdp, *demonstrations, HiddenSteps::kDropHidden, setup.length, &outcome.weights,
-                           &outcome.iterations);
+                           &outcome.iterations, setup.l2);
       break;
     case Learner::kMaxEntComplete:
       status = LearnMaxEnt(mdp, *demonstrations, HiddenSteps::kRequireComplete, setup.length, &outcome.weights,
-                           &outcome.iterations);
+                           &outcome.iterations, setup.l2);
       break;
     case Learner::kIrlStar:
       status = LearnIrlStar(mdp, *demonstrations, obs, setup.length, 0, setup.irl_star_start, SeedStream(seed, 4), &outcome.weights,
@@ -746,7 +750,7 @@ LearningOutcome RunFugitiveTrial(const FugitiveTrial& setup, std::uint64_t seed)
       break;
     case Learner::kHiddenDataEm:
       status = LearnHiddenDataEm(mdp, *demonstrations, candidates, setup.length, SeedStream(seed, 4),
-                                 &outcome.weights, &outcome.iterations);
+                                 &outcome.weights, &outcome.iterations, setup.l2);
       break;
   }
   outcome.seconds = clock.Seconds();

@@ -178,6 +178,9 @@ struct FugitiveTrial {
   int trajectories = 10;
   int length = 5;
   IrlStarStart irl_star_start = IrlStarStart::kZero;
+  /// The Gaussian prior's precision for MaxEnt and Hidden Data EM (MaxEntOptions::l2); 0 is the
+  /// dissertation's program.
+  double l2 = MaxEntOptions{}.l2;
 };
 
 [[nodiscard]] LearningOutcome RunFugitiveTrial(const FugitiveTrial& setup, std::uint64_t seed);
@@ -292,6 +295,8 @@ struct MStepTrial {
   /// SGD-Empirical the lowest error only at 0 to 2 and 4 occluded states).
   SgdPolicy sgd_policy = SgdPolicy::kTimeIndexed;
   SgdVisitation sgd_visitation = SgdVisitation::kRecursive;
+  /// The Gaussian prior's precision (MaxEntOptions::l2); 0 is the dissertation's program.
+  double l2 = MaxEntOptions{}.l2;
 };
 
 [[nodiscard]] const char* SgdPolicyName(SgdPolicy policy);

@@ -89,11 +89,15 @@ MaxEntLbfgsOptions TightLbfgs() {
   return options;
 }
 
-/// The scaled dual at `weights`.
-double ScaledDual(const MdpView& mdp, MaxEntProblem& problem, const std::vector<double>& weights) {
-  double dual = 0.0;
-  if (EvaluateMaxEntDual(mdp, problem.stats, 1.0, weights, problem.workspace, &dual, {}) != Status::kOk) return NAN;
-  return dual / TotalStepWeight(problem.stats);
+/// The objective every solver here minimises at `weights`: the scaled dual with the default
+/// prior (EvaluateMaxEntObjective).
+double Objective(const MdpView& mdp, MaxEntProblem& problem, const std::vector<double>& weights) {
+  double objective = 0.0;
+  if (EvaluateMaxEntObjective(mdp, problem.stats, 1.0, MaxEntOptions{}.l2, weights, problem.workspace, &objective,
+                              {}) != Status::kOk) {
+    return NAN;
+  }
+  return objective;
 }
 
 double MaxDifference(const std::vector<double>& a, const std::vector<double>& b) {
@@ -137,8 +141,8 @@ Agreement CompareSolvers(const RandomMdpOptions& options, std::uint64_t seed, in
   EXPECT_EQ(lbfgs_summary.termination, Termination::kConverged) << lbfgs_summary.BriefReport();
   EXPECT_LE(lbfgs_summary.gradient_norm, 1e-8) << lbfgs_summary.BriefReport();
   EXPECT_LT(lbfgs_summary.best_value, lbfgs_summary.initial_value);
-  // The summary's dual is the scaled dual at the returned weights.
-  EXPECT_NEAR(lbfgs_summary.best_value, ScaledDual(mdp, problem, lbfgs), 1e-14);
+  // The summary's value is the objective at the returned weights.
+  EXPECT_NEAR(lbfgs_summary.best_value, Objective(mdp, problem, lbfgs), 1e-14);
 
   // The core's own L-BFGS (MaxEntOptimizer::kLbfgs) to the same tolerance.
   MaxEntOptions core_options;
@@ -151,11 +155,11 @@ Agreement CompareSolvers(const RandomMdpOptions& options, std::uint64_t seed, in
   EXPECT_EQ(core_summary.termination, Termination::kConverged);
   EXPECT_LE(core_summary.gradient_norm, 1e-8);
   result.core_lbfgs_weight_difference = MaxDifference(core, lbfgs);
-  result.core_lbfgs_dual_difference = std::fabs(ScaledDual(mdp, problem, core) - ScaledDual(mdp, problem, lbfgs));
+  result.core_lbfgs_dual_difference = std::fabs(Objective(mdp, problem, core) - Objective(mdp, problem, lbfgs));
   result.core_lbfgs_evaluations = core_summary.evaluations;
 
   result.weight_difference = MaxDifference(aeg, lbfgs);
-  result.dual_difference = std::fabs(ScaledDual(mdp, problem, aeg) - ScaledDual(mdp, problem, lbfgs));
+  result.dual_difference = std::fabs(Objective(mdp, problem, aeg) - Objective(mdp, problem, lbfgs));
   result.aeg_evaluations = aeg_summary.evaluations;
   result.lbfgs_evaluations = lbfgs_summary.evaluations;
   std::printf("seed %2llu, %2d states: |w_aeg - w_lbfgs| = %.2e, |dual difference| = %.2e, dual evaluations: "
@@ -240,7 +244,7 @@ TEST(MaxEntLbfgs, StopsAtTheDeadlineWithTheBestWeightsSoFar) {
   EXPECT_LT(summary.best_value, summary.initial_value);
   EXPECT_GT(summary.best_value, full.best_value);
   EXPECT_GT(summary.gradient_norm, options.gradient_tolerance);
-  EXPECT_NEAR(summary.best_value, ScaledDual(mdp, problem, weights), 1e-14);
+  EXPECT_NEAR(summary.best_value, Objective(mdp, problem, weights), 1e-14);
 
   // A deadline that has already passed returns the starting weights without evaluating.
   options.deadline = Deadline::After(clock, 0);

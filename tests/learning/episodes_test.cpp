@@ -221,7 +221,9 @@ TEST(EpisodesOfTheirOwnLength, MaxEntWithTheL2TermLearnsAGoalThatEndsEpisodes) {
   const Shape shape = ShapeOf(learning.grid.mdp(), *learning.episodes);
   ASSERT_GE(shape.lengths.size(), 10u);
   ASSERT_GT(shape.finished, 190);
-  for (const double l2 : {1e-3, 1e-2}) {
+  // The default prior precision and a stronger one: over these 200 episodes of about 12 steps
+  // they weigh |theta|^2 / 2 by about 1e-3 and 4e-3 per demonstrated step.
+  for (const double l2 : {MaxEntOptions{}.l2, 10.0}) {
     for (const MaxEntOptimizer method : {MaxEntOptimizer::kLbfgs, MaxEntOptimizer::kAdaptiveExponentiatedGradient}) {
       SCOPED_TRACE(::testing::Message() << (method == MaxEntOptimizer::kLbfgs ? "L-BFGS" : "AEG") << ", l2 " << l2);
       GoalGridLearning run;
@@ -266,7 +268,7 @@ TEST(HiddenDataEmOnDeterministicExperts, ReportsTheCapAndTheL2TermKeepsTheWeight
   ASSERT_EQ(w.Create(buffer.arena, mdp.sizes, 10), Status::kOk);
   ASSERT_EQ(ew.Create(buffer.arena, mdp.sizes, 10), Status::kOk);
   ASSERT_EQ(stats.Create(buffer.arena, mdp.sizes, 10), Status::kOk);
-  for (const double l2 : {0.0, 1e-2}) {
+  for (const double l2 : {0.0, MaxEntOptions{}.l2}) {
     SCOPED_TRACE(::testing::Message() << "l2 " << l2);
     HiddenDataEmOptions options;
     options.hidden_candidates = hidden;

@@ -68,12 +68,14 @@ Point RandomMdpPoint(int trajectories, int occluded_states, int trials) {
   });
 }
 
-Point FugitivePoint(Learner learner, FugitiveOcclusion occlusion, int trajectories, int trials) {
+Point FugitivePoint(Learner learner, FugitiveOcclusion occlusion, int trajectories, int trials,
+                    double l2 = MaxEntOptions{}.l2) {
   return Collect(trials, [&](std::uint64_t seed) {
     FugitiveTrial setup;
     setup.learner = learner;
     setup.occlusion = occlusion;
     setup.trajectories = trajectories;
+    setup.l2 = l2;
     return RunFugitiveTrial(setup, seed);
   });
 }
@@ -165,17 +167,32 @@ TEST(R3FugitiveWithoutOcclusion, HiddenDataEmCoincidesWithMaxEnt) {
   }
 }
 
+// The dissertation's claim is of its program, without a prior on the weights: the fugitive's
+// optimal (deterministic) policy gives counts that the unregularised MaxEnt dual only reaches as
+// the weights grow, and IRL*, which takes the optimal policy of its weights, does better.
 TEST(R3FugitiveWithoutOcclusion, IrlStarHasTheLowestErrorWithShortTrajectories) {
+  for (const int n : {5, 20, 50}) {
+    SCOPED_TRACE(::testing::Message() << n << " trajectories");
+    const Point maxent = FugitivePoint(Learner::kMaxEntDrop, FugitiveOcclusion::kNone, n, kFugitiveTrials, 0.0);
+    const Point irl_star = FugitivePoint(Learner::kIrlStar, FugitiveOcclusion::kNone, n, kFugitiveTrials);
+    const Point hdem = FugitivePoint(Learner::kHiddenDataEm, FugitiveOcclusion::kNone, n, kFugitiveTrials, 0.0);
+    std::printf("R3 without the prior, %d trajectories: mean ILE IRL* %.4f, MaxEnt %.3f, Hidden Data EM %.3f\n", n,
+                irl_star.mean_ile(), maxent.mean_ile(), hdem.mean_ile());
+    EXPECT_LT(irl_star.mean_ile(), 0.5 * maxent.mean_ile());
+    EXPECT_LT(irl_star.mean_ile(), 0.5 * hdem.mean_ile());
+  }
+}
+
+// With the default prior the MaxEnt program has a finite minimiser, and it learns the fugitive
+// better than IRL* does: the dissertation's claim does not hold for the library's defaults.
+TEST(R3FugitiveWithoutOcclusion, WithTheDefaultPriorMaxEntIsAsGoodAsIrlStar) {
   for (const int n : {5, 20, 50}) {
     SCOPED_TRACE(::testing::Message() << n << " trajectories");
     const Point maxent = FugitivePoint(Learner::kMaxEntDrop, FugitiveOcclusion::kNone, n, kFugitiveTrials);
     const Point irl_star = FugitivePoint(Learner::kIrlStar, FugitiveOcclusion::kNone, n, kFugitiveTrials);
-    const Point hdem = FugitivePoint(Learner::kHiddenDataEm, FugitiveOcclusion::kNone, n, kFugitiveTrials);
-    std::printf("R3, %d trajectories: mean ILE IRL* %.4f, MaxEnt %.3f, Hidden Data EM %.3f\n", n, irl_star.mean_ile(),
-                maxent.mean_ile(), hdem.mean_ile());
-    // Measured: IRL* 0.003 / 0.011 / 0.014 against MaxEnt 2.06 / 0.87 / 0.31 at 5 / 20 / 50.
-    EXPECT_LT(irl_star.mean_ile(), 0.5 * maxent.mean_ile());
-    EXPECT_LT(irl_star.mean_ile(), 0.5 * hdem.mean_ile());
+    std::printf("R3 with the default prior, %d trajectories: mean ILE IRL* %.4f, MaxEnt %.4f\n", n,
+                irl_star.mean_ile(), maxent.mean_ile());
+    EXPECT_LE(maxent.mean_ile(), irl_star.mean_ile());
   }
 }
 
@@ -374,6 +391,10 @@ TEST(R8MStepError, SgdEmpiricalHasTheLowestErrorAndSgdAndSgdApproxAreClose) {
       MStepTrial setup;
       setup.method = kStochasticMSteps[m];
       setup.occluded_states = occluded;
+      // The dissertation's program. With the default prior the three come out close (here mean ILE
+      // 0.317 / 0.317 / 0.341 at 0 occluded states, 0.317 / 0.317 / 0.353 at 1), and SGD-Empirical
+      // is no longer the lowest.
+      setup.l2 = 0.0;
       p[m] = MStepRuns(setup, kTrials);
     }
     int empirical_lowest = 0;  // trials where SGD-Empirical's ILE is at most both others'
@@ -634,7 +655,7 @@ constexpr int kL2Trials = 20;
 /// The L2 weight that the sweep recommends as the default (docs/gallery/README.md, row l2).
 /// Over the --full sweep's 200 trials it gives Hidden Data EM exact (1 restart) the lowest mean
 /// ILE of the grid for both experts (optimal 0.532, soft 3.386).
-constexpr double kRecommendedL2 = 0.03;
+constexpr double kRecommendedL2 = MaxEntOptions{}.l2;
 
 /// One learner of the l2 sweep at one L2 weight over trial seeds 1..kL2Trials.
 struct L2Point {

@@ -284,10 +284,10 @@ TEST(Deadline, MaxEntKeepsTheBestWeightsOfTheCompleteAegIterations) {
   EXPECT_EQ(FirstNonFinite(theta), -1);
   const std::vector<double> policy(s.em.maxent.Policy(mdp, kLength).begin(), s.em.maxent.Policy(mdp, kLength).end());
   EXPECT_EQ(FirstNonFinite(policy), -1);
-  // The dual at the returned weights is the best value the summary reports.
-  double dual = 0.0;
-  ASSERT_EQ(EvaluateMaxEntDual(mdp, s.stats, 1.0, theta, s.em.maxent, &dual, {}), Status::kOk);
-  EXPECT_NEAR(dual / TotalStepWeight(s.stats), summary.best_value, 1e-12 * (1.0 + std::abs(dual)));
+  // The objective at the returned weights is the best value the summary reports.
+  double objective = 0.0;
+  ASSERT_EQ(EvaluateMaxEntObjective(mdp, s.stats, 1.0, options.l2, theta, s.em.maxent, &objective, {}), Status::kOk);
+  EXPECT_NEAR(objective, summary.best_value, 1e-12 * (1.0 + std::abs(objective)));
   MaxEntOptions fixed;
   fixed.method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
   fixed.optimizer.max_iterations = summary.iterations;
@@ -313,9 +313,9 @@ TEST(Deadline, MaxEntKeepsTheLastAcceptedLbfgsStep) {
   EXPECT_EQ(summary.iterations, 4);  // one reading per L-BFGS iteration, before its direction
   EXPECT_EQ(clock.ExpiredReadings(), 1);
   EXPECT_EQ(FirstNonFinite(theta), -1);
-  double dual = 0.0;
-  ASSERT_EQ(EvaluateMaxEntDual(mdp, s.stats, 1.0, theta, s.em.maxent, &dual, {}), Status::kOk);
-  EXPECT_NEAR(dual / TotalStepWeight(s.stats), summary.best_value, 1e-12 * (1.0 + std::abs(dual)));
+  double objective = 0.0;
+  ASSERT_EQ(EvaluateMaxEntObjective(mdp, s.stats, 1.0, options.l2, theta, s.em.maxent, &objective, {}), Status::kOk);
+  EXPECT_NEAR(objective, summary.best_value, 1e-12 * (1.0 + std::abs(objective)));
   MaxEntOptions fixed;
   fixed.method = MaxEntOptimizer::kLbfgs;
   fixed.lbfgs.max_iterations = summary.iterations;

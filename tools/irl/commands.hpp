@@ -77,7 +77,7 @@ struct LearnOptions {
   std::uint64_t seed = 1;
   double max_seconds = 0.0;       ///< 0: no limit
   int restarts = 1;
-  double l2 = MaxEntOptions{}.l2;  ///< weight of the L2 term on the per-step dual (maxent and hdem)
+  double l2 = MaxEntOptions{}.l2;  ///< precision of the Gaussian prior on the weights (maxent and hdem)
   bool l2_given = false;           ///< --l2 was on the command line
   std::vector<int> hidden_states;  ///< where a hidden agent can be (Hidden Data EM); empty: anywhere
   std::string out;

@@ -146,9 +146,9 @@ int Run(int argc, char** argv) {
                         "stop at this time and return the best weights so far (termination \"deadline\"); 0: no limit");
   learn_cmd->add_option("--restarts", learn.restarts, "Hidden Data EM runs from random weights; the highest-entropy is kept");
   learn_cmd->add_option("--l2", learn.l2,
-                        "weight of the L2 term (l2 / 2) |w|^2 on the per-step MaxEnt dual (maxent, maxent-drop, the "
-                        "hdem algorithms): a Gaussian prior that keeps the weights finite when the demonstrations "
-                        "come from a deterministic expert")
+                        "precision of a Gaussian prior on the weights (1 / variance), for maxent, maxent-drop and "
+                        "the hdem algorithms: it keeps the weights finite when the demonstrations come from a "
+                        "deterministic expert, and its pull fades as demonstrations accumulate; 0: none")
       ->capture_default_str();
   learn_cmd->add_option("--hidden-states", learn.hidden_states,
                         "comma-separated states where a hidden agent can be (the occluded states); IRL* observes the rest")

@@ -85,7 +85,7 @@ struct HiddenDataEmOptions {
   std::span<const std::uint8_t> hidden_candidates{};
   MStepMethod m_step_method = MStepMethod::kAdaptiveExponentiatedGradient;
   MaxEntOptions m_step{};
-  /// For the SGD M-steps: `variant` is set from m_step_method and `l2` from m_step.l2.
+  /// For the SGD M-steps: `variant` is set from m_step_method and `l2` from m_step.l2 (per step).
   StochasticMStepOptions stochastic{};
   /// When enabled, called for every M-step instead of the one `m_step_method` names (which is
   /// then ignored); unset by default, leaving the built-in M-steps.
@@ -298,7 +298,7 @@ struct HiddenDataEmSummary {
                       : options.m_step_method == MStepMethod::kSgdApprox ? StochasticMStep::kSgdApprox
                                                                          : StochasticMStep::kSgdEmpirical;
         sgd.deadline = options.deadline;
-        sgd.l2 = m_step.l2;
+        sgd.l2 = L2PerStep(w.stats, m_step.l2);
         OptimizerSummary m_summary;
         IRL_RETURN_IF_ERROR(SolveStochasticMStep(mdp, out.step_marginals, w.stats.entries(), horizon, sgd,
                                                  w.maxent, w.stochastic, w.current, &m_summary));

@@ -13,11 +13,14 @@
 /// of lengths and terminal states. At the optimum the dual equals the entropy of the trajectory
 /// distribution, which Hidden Data EM uses to choose among restarts.
 ///
-/// Regularisation: SolveMaxEnt minimises L(theta) / W + (l2 / 2) |theta|^2, W the total step
-/// weight, a Gaussian prior on the weights. It keeps the program bounded below when the counts
-/// to match lie on the boundary of what a soft-max policy can reach (demonstrations from a
-/// deterministic expert), where the unregularised dual has no minimum and the weights grow
-/// without limit.
+/// Regularisation: SolveMaxEnt minimises the negative log posterior under a Gaussian prior of
+/// precision l2 on the weights, per demonstrated step,
+///   J(theta) = (N L(theta) + (l2 / 2) |theta|^2) / (N W) = L(theta) / W + l2 |theta|^2 / (2 N W),
+/// N the trajectories and W the total step weight of one (the mean length when undiscounted), so
+/// that the prior's pull fades as demonstrations accumulate. It keeps the program bounded below
+/// when the counts to match lie on the boundary of what a soft-max policy can reach
+/// (demonstrations from a deterministic expert), where the unregularised dual has no minimum and
+/// the weights grow without limit.
 
 #include <cstddef>
 #include <cstdint>
@@ -52,8 +55,10 @@ struct MaxEntOptions {
   /// Discount inside the learner's model; 1 is the undiscounted MaxEnt program. Must equal the
   /// discount passed to ComputeDemonstrationStatistics.
   double discount = 1.0;
-  /// Weight of the L2 term (l2 / 2) |theta|^2 on the per-step dual; 0 is the plain program.
-  double l2 = 0.0;
+  /// Precision of the Gaussian prior on the weights (1 / variance; see the file comment); 0 is
+  /// the plain program. The default, 3, is the smallest of the l2 sweep's grid at which Hidden
+  /// Data EM learns best from both optimal and soft experts (docs/gallery/README.md).
+  double l2 = 3.0;
 
   [[nodiscard]] Status Validate() const {
     if (!(discount >= 0.0 && discount <= 1.0) || !(l2 >= 0.0 && IsFinite(l2))) return Status::kInvalidOptions;
@@ -137,18 +142,26 @@ struct MaxEntWorkspace {
   return total > 0.0 ? total : 1.0;
 }
 
-/// The objective SolveMaxEnt minimises: L(theta) / W + (l2 / 2) |theta|^2 (see the file
-/// comment), and its gradient if `gradient` is not empty. Fails as EvaluateMaxEntDual.
+/// The weight of (1/2) |theta|^2 per demonstrated step for a prior of precision `l2`:
+/// l2 / (N W) (see the file comment).
+[[nodiscard]] inline double L2PerStep(const DemonstrationStatistics& stats, double l2) {
+  const double trajectories = stats.trajectories > 0 ? static_cast<double>(stats.trajectories) : 1.0;
+  return l2 / (trajectories * TotalStepWeight(stats));
+}
+
+/// The objective SolveMaxEnt minimises, J(theta) = L(theta) / W + L2PerStep |theta|^2 / 2 (see
+/// the file comment), and its gradient if `gradient` is not empty. Fails as EvaluateMaxEntDual.
 [[nodiscard]] inline Status EvaluateMaxEntObjective(const MdpView& mdp, const DemonstrationStatistics& stats,
                                                     double discount, double l2, std::span<const double> weights,
                                                     MaxEntWorkspace& w, double* objective,
                                                     std::span<double> gradient) {
   IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, stats, discount, weights, w, objective, gradient));
   const double scale = 1.0 / TotalStepWeight(stats);
+  const double lambda = L2PerStep(stats, l2);
   double norm = 0.0;
   for (const double x : weights) norm += x * x;
-  *objective = *objective * scale + 0.5 * l2 * norm;
-  for (std::size_t f = 0; f < gradient.size(); ++f) gradient[f] = gradient[f] * scale + l2 * weights[f];
+  *objective = *objective * scale + 0.5 * lambda * norm;
+  for (std::size_t f = 0; f < gradient.size(); ++f) gradient[f] = gradient[f] * scale + lambda * weights[f];
   return Status::kOk;
 }
 

@@ -73,8 +73,9 @@ struct StochasticMStepOptions {
   /// two schedules are the same.
   int policy_refresh = 0;
   double max_magnitude = 1e4;   ///< weights are clamped to [-max, max]
-  /// L2 term: l2 * theta joins every per-step gradient, the gradient of (l2 / 2) |theta|^2 on the
-  /// per-step dual (MaxEntOptions::l2).
+  /// L2 term per step: l2 * theta joins every per-step gradient, the gradient of
+  /// (l2 / 2) |theta|^2 on the per-step dual. Hidden Data EM sets it to L2PerStep of its
+  /// MaxEntOptions::l2 (a prior's precision) and its E-step's statistics.
   double l2 = 0.0;
   SgdPolicy policy = SgdPolicy::kTimeIndexed;
   SgdVisitation visitation = SgdVisitation::kCarried;  ///< kSgd only

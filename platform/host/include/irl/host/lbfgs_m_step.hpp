@@ -2,8 +2,8 @@
 /// \file
 /// MaxEnt IRL solved with L-BFGS on Ceres (ceres::GradientProblemSolver), the host layer's exact
 /// M-step. It minimises the same objective as the core's SolveMaxEnt, the causal-MaxEnt dual
-/// per step with its L2 term (EvaluateMaxEntObjective: L(theta) / W + (l2 / 2) |theta|^2,
-/// W = TotalStepWeight), with its exact gradient (Eq. 6.14), so the two solvers can be held
+/// per step with its Gaussian prior (EvaluateMaxEntObjective: L(theta) / W + l2 |theta|^2 / (2 N W),
+/// W = TotalStepWeight, N the trajectories), with its exact gradient (Eq. 6.14), so the two solvers can be held
 /// against each other. Where the dual has a finite minimiser (a stochastic expert) L-BFGS reaches
 /// it in a few dozen dual evaluations where adaptive exponentiated gradient needs hundreds.
 ///
@@ -30,8 +30,8 @@ struct MaxEntLbfgsOptions {
   /// Discount inside the learner's model, as MaxEntOptions::discount; must equal the discount
   /// passed to ComputeDemonstrationStatistics.
   double discount = 1.0;
-  /// Weight of the L2 term, as MaxEntOptions::l2.
-  double l2 = 0.0;
+  /// Precision of the Gaussian prior on the weights, as MaxEntOptions::l2.
+  double l2 = MaxEntOptions{}.l2;
   /// Accepted L-BFGS steps at most (each costs one or a few dual evaluations in its line search).
   int max_iterations = 200;
   /// Converged when the max-norm of the scaled gradient (the largest per-step mismatch between
