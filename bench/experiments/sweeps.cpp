@@ -425,7 +425,8 @@ bool MakeSolverAgreementSweep(const ExperimentInfo& info, const Flags& flags, Sw
   sweep->point_columns = {"constraints_nominal"};
   sweep->result_columns = {"status",          "features",         "constraints",        "transitions",
                            "mean_abs_difference", "exact_truth_error", "bernstein_truth_error", "exact_seconds",
-                           "bernstein_seconds", "exact_residual",   "bernstein_residual"};
+                           "bernstein_seconds", "exact_residual",   "bernstein_residual",
+                           "full_range_difference", "full_range_truth_error"};
   sweep->config = "trajectories=" + std::to_string(base.trajectories) + ";length=" + std::to_string(base.length) +
                   ";truth=" + FormatDouble(base.low) + "-" + FormatDouble(base.high) +
                   ";policy=uniform;error_model=other_actions;repeats=" + std::to_string(base.repeats);
@@ -443,7 +444,8 @@ bool MakeSolverAgreementSweep(const ExperimentInfo& info, const Flags& flags, Sw
                                     FormatDouble(o.mean_abs_difference), FormatDouble(o.exact_truth_error),
                                     FormatDouble(o.bernstein_truth_error), FormatDouble(o.exact_seconds),
                                     FormatDouble(o.bernstein_seconds), FormatDouble(o.exact_residual),
-                                    FormatDouble(o.bernstein_residual)};
+                                    FormatDouble(o.bernstein_residual), FormatDouble(o.full_range_difference),
+                                    FormatDouble(o.full_range_truth_error)};
   };
   return true;
 }

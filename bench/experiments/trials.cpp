@@ -218,7 +218,7 @@ Status LearnIrlStar(const MdpView& mdp, const TrajectoryStorage& set, std::span<
 /// Hidden Data EM with the forward-backward E-step; `candidates` as HiddenDataEmOptions.
 Status LearnHiddenDataEm(const MdpView& mdp, const TrajectoryStorage& set, std::span<const std::uint8_t> candidates,
                          int max_length, std::uint64_t seed, std::vector<double>* weights, int* iterations,
-                         double l2 = MaxEntOptions{}.l2) {
+                         double l2 = MaxEntOptions{}.l2, bool shortcut = true) {
   Memory memory(HiddenDataEmWorkspace::Bytes(mdp.sizes, max_length));
   HiddenDataEmWorkspace workspace;
   IRL_RETURN_IF_ERROR(workspace.Create(memory.arena(), mdp.sizes, max_length));
@@ -230,6 +230,7 @@ Status LearnHiddenDataEm(const MdpView& mdp, const TrajectoryStorage& set, std::
   // without occlusion (where Hidden Data EM reduces to MaxEnt IRL) the two coincide (R3).
   options.m_step = MaxEntOptions{};
   options.m_step.l2 = l2;
+  options.complete_data_shortcut = shortcut;
   weights->assign(static_cast<std::size_t>(mdp.num_features()), 0.0);
   HiddenDataEmSummary summary;
   IRL_RETURN_IF_ERROR(SolveHiddenDataEm(mdp, set, options, workspace, *weights, &summary));
@@ -750,7 +751,7 @@ LearningOutcome RunFugitiveTrial(const FugitiveTrial& setup, std::uint64_t seed)
       break;
     case Learner::kHiddenDataEm:
       status = LearnHiddenDataEm(mdp, *demonstrations, candidates, setup.length, SeedStream(seed, 4),
-                                 &outcome.weights, &outcome.iterations, setup.l2);
+                                 &outcome.weights, &outcome.iterations, setup.l2, setup.em_shortcut);
       break;
   }
   outcome.seconds = clock.Seconds();
@@ -1277,15 +1278,21 @@ SolverAgreementOutcome RunSolverAgreementTrial(const SolverAgreementTrial& setup
   FeatureProbabilitySummary exact_summary;
   FeatureProbabilitySummary bernstein_summary;
   const int repeats = setup.repeats > 0 ? setup.repeats : 1;
+  ExactFeatureSolverOptions bernstein_box;  // the same program as the Bernstein solver's
+  bernstein_box.lower_bound = 0.5;
   {
     const Stopwatch clock;
     for (int r = 0; r < repeats && status == Status::kOk; ++r) {
-      status = SolveFeatureProbabilitiesExact(used, features, ExactFeatureSolverOptions{}, exact, p_exact,
-                                              &exact_summary);
+      status = SolveFeatureProbabilitiesExact(used, features, bernstein_box, exact, p_exact, &exact_summary);
     }
     outcome.exact_seconds = clock.Seconds() / repeats;
   }
   if (status != Status::kOk) return fail(status);
+  std::vector<double> p_full(p_exact.size());
+  if ((status = SolveFeatureProbabilitiesExact(used, features, ExactFeatureSolverOptions{}, exact, p_full, nullptr)) !=
+      Status::kOk) {
+    return fail(status);
+  }
   {
     const Stopwatch clock;
     for (int r = 0; r < repeats && status == Status::kOk; ++r) {
@@ -1296,13 +1303,17 @@ SolverAgreementOutcome RunSolverAgreementTrial(const SolverAgreementTrial& setup
   }
   if (status != Status::kOk) return fail(status);
   outcome.bernstein_iterations = bernstein_summary.iterations;
-  double difference = 0.0, exact_error = 0.0, bernstein_error = 0.0;
+  double difference = 0.0, exact_error = 0.0, bernstein_error = 0.0, full_difference = 0.0, full_error = 0.0;
   for (std::size_t f = 0; f < truth.size(); ++f) {
     difference += std::fabs(p_exact[f] - p_bernstein[f]);
     exact_error += std::fabs(p_exact[f] - truth[f]);
     bernstein_error += std::fabs(p_bernstein[f] - truth[f]);
+    full_difference += std::fabs(p_full[f] - p_bernstein[f]);
+    full_error += std::fabs(p_full[f] - truth[f]);
   }
   const auto n = static_cast<double>(truth.size());
+  outcome.full_range_difference = full_difference / n;
+  outcome.full_range_truth_error = full_error / n;
   outcome.mean_abs_difference = difference / n;
   outcome.exact_truth_error = exact_error / n;
   outcome.bernstein_truth_error = bernstein_error / n;

@@ -181,6 +181,8 @@ struct FugitiveTrial {
   /// The Gaussian prior's precision for MaxEnt and Hidden Data EM (MaxEntOptions::l2); 0 is the
   /// dissertation's program.
   double l2 = MaxEntOptions{}.l2;
+  /// HiddenDataEmOptions::complete_data_shortcut.
+  bool em_shortcut = true;
 };
 
 [[nodiscard]] LearningOutcome RunFugitiveTrial(const FugitiveTrial& setup, std::uint64_t seed);
@@ -426,6 +428,10 @@ struct SolverAgreementOutcome {
   double exact_residual = 0.0;        ///< max constraint misfit
   double bernstein_residual = 0.0;
   int bernstein_iterations = 0;       ///< Newton iterations of one solve
+  /// The exact program on Eq. 5.3's full range [0, 1] (the solver's default), where the fields
+  /// above solve it on Bernstein's [0.5, 1] so that both answer the same program.
+  double full_range_difference = 0.0;   ///< mean over features of |exact on [0, 1] - Bernstein|
+  double full_range_truth_error = 0.0;  ///< mean over features of |exact on [0, 1] - true|
 };
 
 [[nodiscard]] SolverAgreementOutcome RunSolverAgreementTrial(const SolverAgreementTrial& setup, std::uint64_t seed);

@@ -69,13 +69,14 @@ Point RandomMdpPoint(int trajectories, int occluded_states, int trials) {
 }
 
 Point FugitivePoint(Learner learner, FugitiveOcclusion occlusion, int trajectories, int trials,
-                    double l2 = MaxEntOptions{}.l2) {
+                    double l2 = MaxEntOptions{}.l2, bool em_shortcut = true) {
   return Collect(trials, [&](std::uint64_t seed) {
     FugitiveTrial setup;
     setup.learner = learner;
     setup.occlusion = occlusion;
     setup.trajectories = trajectories;
     setup.l2 = l2;
+    setup.em_shortcut = em_shortcut;
     return RunFugitiveTrial(setup, seed);
   });
 }
@@ -164,6 +165,32 @@ TEST(R3FugitiveWithoutOcclusion, HiddenDataEmCoincidesWithMaxEnt) {
     // program with the same optimiser from the same start: the curves coincide exactly.
     EXPECT_EQ(same, kFugitiveTrials);
     EXPECT_EQ(hdem.mean_ile(), maxent.mean_ile());
+  }
+}
+
+// The same claim through EM's own iterations: random starting weights, an E-step that returns the
+// empirical counts, M-steps warm-started from the last weights. The prior makes the program
+// strictly convex, so EM must reach MaxEnt's one solution, and the learned behaviour is the same.
+TEST(R3FugitiveWithoutOcclusion, HiddenDataEmsIterationsReachMaxEntsSolution) {
+  for (const int n : {5, 50}) {
+    SCOPED_TRACE(::testing::Message() << n << " trajectories");
+    const Point maxent = FugitivePoint(Learner::kMaxEntDrop, FugitiveOcclusion::kNone, n, kFugitiveTrials);
+    const Point hdem =
+        FugitivePoint(Learner::kHiddenDataEm, FugitiveOcclusion::kNone, n, kFugitiveTrials, MaxEntOptions{}.l2, false);
+    double largest = 0.0;  // the largest weight difference over the trials
+    int iterated = 0;
+    for (std::size_t i = 0; i < maxent.outcomes.size(); ++i) {
+      for (std::size_t f = 0; f < maxent.outcomes[i].weights.size(); ++f) {
+        largest = std::max(largest, std::fabs(maxent.outcomes[i].weights[f] - hdem.outcomes[i].weights[f]));
+      }
+      iterated += hdem.outcomes[i].iterations > 1 ? 1 : 0;
+    }
+    std::printf("R3 through EM's iterations, %d trajectories: mean ILE MaxEnt %.4f, Hidden Data EM %.4f; identical "
+                "in %d of %d trials; largest weight difference %.2e\n",
+                n, maxent.mean_ile(), hdem.mean_ile(), IdenticalTrials(maxent, hdem), kFugitiveTrials, largest);
+    EXPECT_EQ(iterated, kFugitiveTrials);  // the iterations ran
+    EXPECT_EQ(IdenticalTrials(maxent, hdem), kFugitiveTrials);
+    EXPECT_LT(largest, 1e-3);
   }
 }
 

@@ -24,10 +24,11 @@
 ///
 /// Parameterisation and bounds. p_i = l + (1 - l) sigma(x_i), sigma the logistic function,
 /// with l = `lower_bound`: every iterate lies in the open box (l, 1), so the entropy gradient
-/// is always finite, and BFGS runs unconstrained over x. l = 0.5 (the default) is the range of
-/// the Bernstein approximation (section 5.5), so both solvers answer the same program; in that
-/// range the program is convex in log p and the stationary point is unique. l = 0 is Eq. 5.3's
-/// full range. Bounds 1 (never exercised, or q = 1) are set by the reduction, not the solver.
+/// is always finite, and BFGS runs unconstrained over x. l = 0 (the default) is Eq. 5.3's full
+/// range. l = 0.5 is the range of the Bernstein approximation (section 5.5), so that both
+/// solvers answer the same program (R18 reports both); in that range the program is convex in
+/// log p and the stationary point is unique. Bounds 1 (never exercised, or q = 1) are set by
+/// the reduction, not the solver.
 ///
 /// Penalty method: mu starts at `initial_penalty` and grows by `penalty_growth` after each
 /// round until the constraints are met within `constraint_tolerance` or mu reaches
@@ -53,7 +54,7 @@ namespace irl {
 
 /// Settings of SolveFeatureProbabilitiesExact.
 struct ExactFeatureSolverOptions {
-  double lower_bound = 0.5;        ///< l: Pr(tau) in (l, 1); in [0, 0.5]
+  double lower_bound = 0.0;        ///< l: Pr(tau) in (l, 1); in [0, 0.5]
   double initial_penalty = 1.0;    ///< mu of the first round
   double penalty_growth = 10.0;    ///< factor on mu between rounds, > 1
   double max_penalty = 1e8;        ///< last round's mu

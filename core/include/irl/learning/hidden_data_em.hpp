@@ -91,6 +91,10 @@ struct HiddenDataEmOptions {
   /// then ignored); unset by default, leaving the built-in M-steps.
   MStepHook m_step_hook{};
   EmIterationObserver observer{};  ///< unset by default
+  /// With nothing hidden the E-step returns the empirical counts whatever the weights, so EM's
+  /// fixed point is MaxEnt IRL's solution: true solves that program once instead of iterating.
+  /// false runs the EM iterations anyway (to hold the two paths against each other).
+  bool complete_data_shortcut = true;
   /// Sampled E-steps; `gibbs.sampler` is set from `e_step`, and each E-step reseeds the chain
   /// from `gibbs.seed` plus the iteration number.
   GibbsOptions gibbs{};
@@ -203,8 +207,8 @@ struct HiddenDataEmSummary {
   // MaxEnt IRL's (convex, so restarts cannot find another solution), and with the built-in
   // M-step one solve from zero weights is exactly MaxEnt IRL (section 4.3: Eq. 4.4 reduces to
   // Eq. 2.13 when Z is empty).
-  if (!HasHiddenSteps(set) && options.m_step_method == MStepMethod::kAdaptiveExponentiatedGradient &&
-      !options.m_step_hook.enabled()) {
+  if (options.complete_data_shortcut && !HasHiddenSteps(set) &&
+      options.m_step_method == MStepMethod::kAdaptiveExponentiatedGradient && !options.m_step_hook.enabled()) {
     IRL_RETURN_IF_ERROR(ComputeDemonstrationStatistics(mdp, set, HiddenSteps::kRequireComplete, m_step.discount, w.stats));
     for (std::size_t f = 0; f < features; ++f) weights[f] = 0.0;
     OptimizerSummary m_summary;

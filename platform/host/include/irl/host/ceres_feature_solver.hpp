@@ -28,7 +28,7 @@ namespace irl::host {
 
 /// Settings of SolveFeatureProbabilitiesCeres; the defaults match ExactFeatureSolverOptions.
 struct CeresFeatureSolverOptions {
-  double lower_bound = 0.5;        ///< l: Pr(tau) in [l, 1); in [0, 0.5]
+  double lower_bound = 0.0;        ///< l: Pr(tau) in [l, 1); in [0, 0.5] (Eq. 5.3's full range by default)
   double initial_penalty = 1.0;    ///< mu of the first round
   double penalty_growth = 10.0;    ///< factor on mu between rounds, > 1
   double max_penalty = 1e8;        ///< last round's mu
