@@ -4,9 +4,11 @@ with terminal states: numpy only, written from the equations, as a reference for
 
     /usr/bin/python3 tools/maxcausalent_reference.py MDP.json DEMOS.csv > ref.json
     irl evaluate --mdp MDP.json --true-weights TRUE.json --learned-weights ref.json
+    /usr/bin/python3 tools/maxcausalent_reference.py MDP.json DEMOS.csv --gradient-at W.json
 
 Fits the weights by Adam on the log-likelihood gradient (empirical minus expected discounted
-feature counts from the demonstrations' first states) until 3000 steps; complete data only.
+feature counts from the demonstrations' first states) for 3000 steps; complete data only. With
+--gradient-at it prints that gradient at the weights of W.json instead (0 at any optimum).
 """
 import json, csv, sys, numpy as np
 m = json.load(open(sys.argv[1])); S, A, F, g = m['states'], m['actions'], m['features'], m['discount']
@@ -34,6 +36,10 @@ def expected(pi):
         d += mu; mu = g * np.einsum('s,sa,san->n', mu, pi, T)
         if mu.sum() < 1e-13: break
     return np.einsum('s,sa,saf->f', d, pi, phi)
+if len(sys.argv) > 4 and sys.argv[3] == '--gradient-at':
+    th = np.array(json.load(open(sys.argv[4]))['weights'])
+    print(json.dumps({"gradient": (emp - expected(policy(th))).tolist()}))
+    sys.exit(0)
 th = np.zeros(F); mom = np.zeros(F); sq = np.zeros(F)
 for it in range(1, 3001):
     grad = emp - expected(policy(th))  # gradient of the log-likelihood

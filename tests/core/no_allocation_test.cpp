@@ -278,9 +278,24 @@ void RunEveryAlgorithm() {
   maxent_options.method = MaxEntOptimizer::kLbfgs;
   maxent_options.lbfgs.max_iterations = 20;
   Check(SolveMaxEnt(mdp, stats, maxent_options, maxent, theta, nullptr) == Status::kOk, "SolveMaxEnt (L-BFGS)");
+  maxent_options.policy = MaxEntPolicy::kStationary;
+  Check(ComputeDemonstrationStatistics(mdp, g_trajectories, HiddenSteps::kDropHidden, mdp.discount, stats) ==
+            Status::kOk,
+        "ComputeDemonstrationStatistics (discounted)");
+  Check(SolveMaxEnt(mdp, stats, maxent_options, maxent, theta, nullptr) == Status::kOk, "SolveMaxEnt (stationary)");
+  for (const MaxEntPolicy form : {MaxEntPolicy::kTimeIndexed, MaxEntPolicy::kStationary}) {
+    HiddenDataEmOptions em_options;
+    em_options.m_step.policy = form;
+    em_options.max_iterations = 2;
+    em_options.m_step.lbfgs.max_iterations = 10;
+    em_options.hidden_candidates = g_hidden;
+    Check(SolveHiddenDataEm(mdp, g_trajectories, em_options, em, theta, nullptr) == Status::kOk,
+          "SolveHiddenDataEm (either form, L-BFGS M-step)");
+  }
   for (const EStepMethod method : {EStepMethod::kForwardBackward, EStepMethod::kGibbs, EStepMethod::kBlockedGibbs,
                                    EStepMethod::kMultiStepBlockedGibbs}) {
     HiddenDataEmOptions em_options;
+    em_options.m_step.method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
     em_options.e_step = method;
     em_options.max_iterations = 2;
     em_options.restarts = 2;

@@ -15,6 +15,24 @@ add_test(NAME IrlProgram.ReadmeWalkthroughRuns
           ${CMAKE_CURRENT_BINARY_DIR}/readme_walkthrough)
 set_tests_properties(IrlProgram.ReadmeWalkthroughRuns PROPERTIES LABELS irl_program_test)
 
+# irl learn's stationary MaxEnt against tools/maxcausalent_reference.py, an independent numpy
+# implementation, with Debian's Python (numpy comes with python3-matplotlib, which the set-up
+# script installs).
+find_program(IRL_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(IRL_NUMPY_MISSING 1)
+if(IRL_SYSTEM_PYTHON)
+  execute_process(COMMAND ${IRL_SYSTEM_PYTHON} -c "import numpy" RESULT_VARIABLE IRL_NUMPY_MISSING
+                  OUTPUT_QUIET ERROR_QUIET)
+endif()
+if(IRL_NUMPY_MISSING)
+  message(STATUS "irl: no /usr/bin/python3 with numpy; the MaxCausalEnt reference test is not added")
+else()
+  add_test(NAME IrlProgram.StationaryMaxEntMeetsAnIndependentMaxCausalEnt
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/maxcausalent_reference_test.sh $<TARGET_FILE:irl> ${IRL_SYSTEM_PYTHON}
+            ${PROJECT_SOURCE_DIR}/tools/maxcausalent_reference.py ${CMAKE_CURRENT_BINARY_DIR}/maxcausalent_reference)
+  set_tests_properties(IrlProgram.StationaryMaxEntMeetsAnIndependentMaxCausalEnt PROPERTIES LABELS irl_program_test)
+endif()
+
 # The L-BFGS M-step on Ceres against the core's adaptive exponentiated gradient, and irl learn --mstep lbfgs.
 irl_add_test(NAME irl_host_lbfgs_test SOURCES lbfgs_m_step_test.cpp LIBS irl_host nlohmann_json::nlohmann_json)
 target_include_directories(irl_host_lbfgs_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/core ${PROJECT_SOURCE_DIR}/tests/learning)

@@ -101,6 +101,72 @@ TEST(EpisodesOfTheirOwnLength, DualAndObjectiveAreTheFunctionsTheirGradientsDiff
   }
 }
 
+LearningMetrics Score(const GoalGrid& grid, const std::vector<double>& weights);
+
+TEST(StationaryForm, DualAndObjectiveAreTheFunctionsTheirGradientsDifferentiate) {
+  const GoalGrid grid = MakeGoalGrid(4, 0.9);
+  const MdpView mdp = grid.mdp();
+  const auto logs = UserShapedLogs(grid, 30, 9, 11);
+  ArenaBuffer buffer(DemonstrationStatistics::Bytes(mdp.sizes, 16) + MaxEntWorkspace::Bytes(mdp.sizes, 16));
+  DemonstrationStatistics stats;
+  MaxEntWorkspace w;
+  ASSERT_EQ(stats.Create(buffer.arena, mdp.sizes, 16), Status::kOk);
+  ASSERT_EQ(w.Create(buffer.arena, mdp.sizes, 16), Status::kOk);
+  MaxEntOptions options;
+  options.policy = MaxEntPolicy::kStationary;
+  options.stationary.tolerance = 1e-14;
+  ASSERT_EQ(ModelDiscount(options, mdp), 0.9);
+  ASSERT_EQ(ComputeDemonstrationStatistics(mdp, *logs, HiddenSteps::kRequireComplete, ModelDiscount(options, mdp),
+                                           stats),
+            Status::kOk);
+  const std::vector<double> theta = {0.5, -0.3, 0.2};
+  std::vector<double> gradient(3);
+  double objective = 0.0;
+  ASSERT_EQ(EvaluateMaxEntObjective(mdp, stats, options, theta, w, &objective, gradient), Status::kOk);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double h = 1e-5;
+    std::vector<double> up(theta), down(theta);
+    up[k] += h;
+    down[k] -= h;
+    double a = 0.0, b = 0.0;
+    ASSERT_EQ(EvaluateMaxEntObjective(mdp, stats, options, up, w, &a, {}), Status::kOk);
+    ASSERT_EQ(EvaluateMaxEntObjective(mdp, stats, options, down, w, &b, {}), Status::kOk);
+    EXPECT_NEAR(gradient[k], (a - b) / (2 * h), 1e-7) << "feature " << k;
+  }
+  // The stationary form is not the time-indexed one: the two objectives differ here.
+  MaxEntOptions indexed;
+  double other = 0.0;
+  ASSERT_EQ(ComputeDemonstrationStatistics(mdp, *logs, HiddenSteps::kRequireComplete, 1.0, stats), Status::kOk);
+  ASSERT_EQ(EvaluateMaxEntObjective(mdp, stats, indexed, theta, w, &other, {}), Status::kOk);
+  EXPECT_GT(std::abs(other - objective), 1e-3);
+}
+
+TEST(StationaryForm, HiddenDataEmLearnsTheGoalGridUnderOcclusionWithOnePolicy) {
+  const GoalGrid grid = MakeGoalGrid(5, 0.95);
+  const MdpView mdp = grid.mdp();
+  auto episodes = SampleSoftExpert(mdp, grid.reward, 100, 60, 31);
+  // The middle column is out of view.
+  std::vector<std::uint8_t> hidden(25, 0);
+  for (int r = 0; r < 5; ++r) hidden[static_cast<std::size_t>(5 * r + 2)] = 1;
+  ASSERT_EQ(OccludeStates(hidden, *episodes), Status::kOk);
+  ASSERT_TRUE(HasHiddenSteps(*episodes));
+  ArenaBuffer buffer(HiddenDataEmWorkspace::Bytes(mdp.sizes, 60));
+  HiddenDataEmWorkspace w;
+  ASSERT_EQ(w.Create(buffer.arena, mdp.sizes, 60), Status::kOk);
+  HiddenDataEmOptions options;
+  options.hidden_candidates = hidden;
+  options.m_step.policy = MaxEntPolicy::kStationary;
+  std::vector<double> theta(3);
+  HiddenDataEmSummary summary;
+  ASSERT_EQ(SolveHiddenDataEm(mdp, *episodes, options, w, theta, &summary), Status::kOk);
+  EXPECT_GE(summary.iterations, 2);
+  EXPECT_EQ(summary.weights_at_cap, 0);
+  const LearningMetrics metrics = Score(grid, theta);
+  EXPECT_GT(theta[0], theta[2]);  // reaching the goal is worth more than a step
+  EXPECT_LT(theta[1], 0.0);       // hazards are avoided
+  EXPECT_EQ(metrics.lba, 1.0);
+}
+
 TEST(EpisodesOfTheirOwnLength, ExactEStepsAgreeOnHiddenStepsOfEpisodesThatEnd) {
   const GoalGrid grid = MakeGoalGrid(3, 0.95);
   const MdpView mdp = grid.mdp();

@@ -471,6 +471,15 @@ void RunLearn(const LearnOptions& options) {
     throw BadInput("--sgd-policy " + options.sgd_policy + ": only the sgd, sgd-approx and sgd-empirical M-steps have a "
                    "policy to choose");
   }
+  MaxEntPolicy form = MaxEntPolicy::kTimeIndexed;
+  if (options.policy == "stationary") {
+    form = MaxEntPolicy::kStationary;
+  } else if (options.policy != "time-indexed") {
+    throw BadInput("--policy: \"" + options.policy.substr(0, 40) + "\" is not one of time-indexed, stationary");
+  }
+  if (options.algorithm == "irl-star" && options.policy_given && form != MaxEntPolicy::kStationary) {
+    throw BadInput("--policy time-indexed: irl-star's policy is the stationary optimal one of its weights");
+  }
   if (!(options.max_seconds >= 0.0)) throw BadInput("--max-seconds: must be 0 (no limit) or positive");
   if (options.restarts < 1) throw BadInput("--restarts: " + std::to_string(options.restarts) + " must be at least 1");
   if (!(options.l2 >= 0.0 && std::isfinite(options.l2))) throw BadInput("--l2: must be 0 or a positive number");
@@ -524,6 +533,8 @@ void RunLearn(const LearnOptions& options) {
     }
   }
   const int horizon = LongestTrajectory(set);
+  // Step t of a demonstration weighs discount^t: the MDP's in the stationary form, 1 otherwise.
+  const double model_discount = form == MaxEntPolicy::kStationary ? mdp.discount : 1.0;
   const std::string activity = options.algorithm + (hdem || maxent ? " with M-step " + options.m_step : "") + " on " +
                                std::to_string(set.size()) + " trajectories: still running";
   progress.SetActivity(activity.c_str());
@@ -541,13 +552,14 @@ void RunLearn(const LearnOptions& options) {
     MaxEntWorkspace workspace;
     Expect(stats.Create(memory.arena(), mdp.sizes, horizon), "allocating the statistics");
     Expect(workspace.Create(memory.arena(), mdp.sizes, horizon), "allocating MaxEnt IRL");
-    const Status status = ComputeDemonstrationStatistics(mdp, set, handling, 1.0, stats);
+    const Status status = ComputeDemonstrationStatistics(mdp, set, handling, model_discount, stats);
     if (status == Status::kHiddenData) throw BadInput(FirstHiddenStep(demos, options.demos));
     Expect(status, "counting the demonstrations' features");
     if (lbfgs) {
       host::MaxEntLbfgsOptions solver;
       solver.deadline = deadline;
       solver.l2 = options.l2;
+      solver.policy = form;
       host::MaxEntLbfgsSummary summary;
       Expect(host::SolveMaxEntLbfgs(mdp, stats, solver, workspace, learned.weights, &summary), "MaxEnt IRL (L-BFGS)");
       learned.termination = summary.termination;
@@ -555,6 +567,7 @@ void RunLearn(const LearnOptions& options) {
       learned.cap = std::numeric_limits<double>::infinity();
     } else {
       MaxEntOptions solver;
+      solver.policy = form;
       solver.method = optimizer;
       solver.optimizer.deadline = deadline;
       solver.lbfgs.deadline = deadline;
@@ -591,6 +604,7 @@ void RunLearn(const LearnOptions& options) {
     em.m_step_method = m_step;
     em.m_step.l2 = options.l2;
     em.m_step.method = optimizer;
+    em.m_step.policy = form;
     em.stochastic.policy = sgd_policy;
     if (options.algorithm == "hdem-enumerate") em.e_step = EStepMethod::kEnumeration;
     if (options.algorithm == "hdem-exact") em.e_step = EStepMethod::kForwardBackward;
@@ -655,6 +669,7 @@ void RunLearn(const LearnOptions& options) {
   for (std::size_t s = 0; s < solution.policy.size(); ++s) text += (s ? ", " : "") + std::to_string(solution.policy[s]);
   text += "], \"termination\": \"" + std::string(TerminationName(learned.termination)) +
           "\", \"iterations\": " + std::to_string(learned.iterations) + ", \"seconds\": " + Number(seconds) +
+          ", \"form\": \"" + (options.algorithm == "irl-star" ? std::string("stationary") : options.policy) + "\"" +
           ", \"l2\": " + Number(options.algorithm == "irl-star" ? 0.0 : options.l2) +
           ", \"weights_at_cap\": " + std::to_string(learned.weights_at_cap) + learned.extra + "}\n";
   Emit(text, options.out);

@@ -73,6 +73,8 @@ struct LearnOptions {
   /// lbfgs (the core's), lbfgs-ceres, aeg (maxent, maxent-drop, hdem-*); sgd, sgd-approx, sgd-empirical (hdem-*)
   std::string m_step = "lbfgs";
   bool m_step_given = false;  ///< --m-step was on the command line
+  std::string policy = "time-indexed";  ///< the learner's model: time-indexed or stationary
+  bool policy_given = false;            ///< --policy was on the command line
   std::string sgd_policy = "time-indexed";  ///< the sgd M-steps' policy: time-indexed or stationary
   std::uint64_t seed = 1;
   double max_seconds = 0.0;       ///< 0: no limit

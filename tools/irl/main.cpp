@@ -140,6 +140,11 @@ int Run(int argc, char** argv) {
                         "the sgd M-steps' soft-max policy: time-indexed (finite-horizon, default; each refresh costs "
                         "one sweep per step of the longest trajectory) or stationary (discounted, as in the "
                         "dissertation; each refresh costs soft value iteration's sweeps, independent of the length)");
+  learn_cmd->add_option("--policy", learn.policy,
+                        "the learner's model: time-indexed (finite horizon, a soft-max policy per step to go, the "
+                        "default) or stationary (discounted with the MDP's discount, infinite horizon, one policy: S x A "
+                        "of memory instead of L x S x A); maxent, maxent-drop and the hdem algorithms (whose sgd "
+                        "M-steps then use the stationary policy too); irl-star is stationary");
   std::string learn_seed = "1";
   learn_cmd->add_option("--seed", learn_seed, "seed of the random starting weights and of the Gibbs chains (default 1)");
   learn_cmd->add_option("--max-seconds", learn.max_seconds,
@@ -242,6 +247,7 @@ int Run(int argc, char** argv) {
     learn.seed = irl::tools::ParseSeed(learn_seed);
     learn.l2_given = learn_cmd->count("--l2") > 0;
     learn.m_step_given = learn_cmd->count("--m-step") + learn_cmd->count("--mstep") > 0;
+    learn.policy_given = learn_cmd->count("--policy") > 0;
     irl::tools::RunLearn(learn);
   }
   if (transitions_cmd->parsed()) irl::tools::RunLearnTransitions(transitions);

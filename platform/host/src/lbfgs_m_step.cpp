@@ -23,8 +23,7 @@ struct DualState {
   const MdpView* mdp = nullptr;
   const DemonstrationStatistics* stats = nullptr;
   MaxEntWorkspace* workspace = nullptr;
-  double discount = 1.0;
-  double l2 = 0.0;
+  MaxEntOptions model;  ///< discount, l2 and policy form of the objective
   std::vector<double> best;
   double best_value = 0.0;
   double best_gradient_norm = 0.0;
@@ -50,7 +49,7 @@ class ScaledMaxEntDual final : public ceres::FirstOrderFunction {
     ++s.evaluations;
     if (gradient != nullptr) ++s.gradient_evaluations;
     double value = 0.0;
-    Status status = EvaluateMaxEntObjective(*s.mdp, *s.stats, s.discount, s.l2, x, *s.workspace, &value, g);
+    Status status = EvaluateMaxEntObjective(*s.mdp, *s.stats, s.model, x, *s.workspace, &value, g);
     double norm = 0.0;
     for (const double component : g) norm = std::fabs(component) > norm ? std::fabs(component) : norm;
     if (status == Status::kOk && !(std::isfinite(value) && std::isfinite(norm))) status = Status::kNumericalFailure;
@@ -87,11 +86,20 @@ class DeadlineCallback final : public ceres::IterationCallback {
   Deadline deadline_;
 };
 
+/// The core options of the objective that `options` describe.
+MaxEntOptions Model(const MaxEntLbfgsOptions& options) {
+  MaxEntOptions model;
+  model.discount = options.discount;
+  model.l2 = options.l2;
+  model.policy = options.policy;
+  return model;
+}
+
 /// Leaves the policy of `weights` in the workspace, as SolveMaxEnt does on return.
-Status LeavePolicy(const MdpView& mdp, const DemonstrationStatistics& stats, double discount,
+Status LeavePolicy(const MdpView& mdp, const DemonstrationStatistics& stats, const MaxEntOptions& model,
                    std::span<const double> weights, MaxEntWorkspace& workspace) {
   double dual = 0.0;
-  return EvaluateMaxEntDual(mdp, stats, discount, weights, workspace, &dual, {});
+  return EvaluateMaxEntDual(mdp, stats, model, weights, workspace, &dual, {});
 }
 
 Status RunCeres(const MdpView& mdp, const DemonstrationStatistics& stats, const MaxEntLbfgsOptions& options,
@@ -100,8 +108,7 @@ Status RunCeres(const MdpView& mdp, const DemonstrationStatistics& stats, const 
   state.mdp = &mdp;
   state.stats = &stats;
   state.workspace = &workspace;
-  state.discount = options.discount;
-  state.l2 = options.l2;
+  state.model = Model(options);
   state.best.assign(weights.begin(), weights.end());
 
   ceres::GradientProblemSolver::Options solver;
@@ -161,6 +168,7 @@ Status LbfgsMStep(const void* context, const MdpView& mdp, const DemonstrationSt
   MaxEntLbfgsOptions options = *static_cast<const MaxEntLbfgsOptions*>(context);
   options.discount = m_step.discount;
   options.l2 = m_step.l2;
+  options.policy = m_step.policy;
   options.deadline = m_step.optimizer.deadline;
   return SolveMaxEntLbfgs(mdp, stats, options, workspace, weights, nullptr);
 }
@@ -197,7 +205,7 @@ Status SolveMaxEntLbfgs(const MdpView& mdp, const DemonstrationStatistics& stats
     sum.termination = Termination::kConverged;
     double objective = 0.0;
     IRL_RETURN_IF_ERROR(
-        EvaluateMaxEntObjective(mdp, stats, options.discount, options.l2, weights, workspace, &objective, {}));
+        EvaluateMaxEntObjective(mdp, stats, Model(options), weights, workspace, &objective, {}));
     sum.initial_value = sum.best_value = objective;
     return Status::kOk;
   }
@@ -210,7 +218,7 @@ Status SolveMaxEntLbfgs(const MdpView& mdp, const DemonstrationStatistics& stats
       return Status::kCapacityExceeded;
     }
   }
-  return LeavePolicy(mdp, stats, options.discount, weights, workspace);
+  return LeavePolicy(mdp, stats, Model(options), weights, workspace);
 }
 
 MStepHook LbfgsMStepHook(const MaxEntLbfgsOptions* options) {

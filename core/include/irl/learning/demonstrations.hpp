@@ -48,6 +48,11 @@ enum class HiddenSteps : std::uint8_t { kRequireComplete, kDropHidden, kObserved
   return last.state_observed() && mdp.IsTerminal(last.state) ? horizon : length;
 }
 
+/// StepsToGo of a trajectory of `horizon` or fewer steps, taken as they are (an empty one has 0).
+[[nodiscard]] inline std::size_t StepsToGo(const MdpView& mdp, std::span<const Step> steps, std::size_t horizon) {
+  return steps.empty() ? 0 : StepsToGo(mdp, steps.back(), steps.size(), horizon);
+}
+
 /// The slice of a policy of `slices` time slices that step t of a trajectory with `to_go` steps
 /// to go at its first step uses: slices - to_go + t, the policy with to_go - t steps to go (see
 /// the file comment). A stationary policy (one slice) serves every step; a trajectory with more

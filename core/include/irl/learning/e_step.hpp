@@ -241,7 +241,7 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t to_go,
   for (std::int32_t i = 0; i < set.size(); ++i) {
     const std::span<const Step> y = set.Trajectory(i);
     const std::size_t length = y.size();
-    const std::size_t to_go = StepsToGo(mdp, y.back(), length, static_cast<std::size_t>(horizon));
+    const std::size_t to_go = StepsToGo(mdp, y, static_cast<std::size_t>(horizon));
     const std::span<const std::uint8_t> mask =
         detail::CandidatesFor(model.hidden_candidates, i, static_cast<std::size_t>(states));
     // Variables that vary: index 2t is s_t, 2t + 1 is a_t.
@@ -339,7 +339,7 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t to_go,
   for (std::int32_t i = 0; i < set.size(); ++i) {
     const std::span<const Step> y = set.Trajectory(i);
     const std::size_t length = y.size();
-    const std::size_t to_go = StepsToGo(mdp, y.back(), length, static_cast<std::size_t>(horizon));
+    const std::size_t to_go = StepsToGo(mdp, y, static_cast<std::size_t>(horizon));
     const std::span<const std::uint8_t> mask = detail::CandidatesFor(model.hidden_candidates, i, states);
     // Forward: alpha_t(s, a) = e_t(s, a) pi_t(a | s) sum_{s', a'} alpha_{t-1}(s', a') T(s', a', s).
     for (std::size_t t = 0; t < length; ++t) {

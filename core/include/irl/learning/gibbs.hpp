@@ -275,7 +275,7 @@ inline std::size_t CandidateStates(const ChainView& c, std::size_t t, std::span<
                              y,
                              w.completion.subspan(begin, y.size()),
                              model.action_floor,
-                             StepsToGo(mdp, y.back(), y.size(), static_cast<std::size_t>(horizon))};
+                             StepsToGo(mdp, y, static_cast<std::size_t>(horizon))};
   };
 
   // Samples the state of step t (action fixed); returns false if no value has positive weight.

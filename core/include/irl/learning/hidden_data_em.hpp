@@ -85,7 +85,8 @@ struct HiddenDataEmOptions {
   std::span<const std::uint8_t> hidden_candidates{};
   MStepMethod m_step_method = MStepMethod::kAdaptiveExponentiatedGradient;
   MaxEntOptions m_step{};
-  /// For the SGD M-steps: `variant` is set from m_step_method and `l2` from m_step.l2 (per step).
+  /// For the SGD M-steps: `variant` is set from m_step_method, `l2` from m_step.l2 (per step),
+  /// and `policy` is kStationary when m_step.policy is.
   StochasticMStepOptions stochastic{};
   /// When enabled, called for every M-step instead of the one `m_step_method` names (which is
   /// then ignored); unset by default, leaving the built-in M-steps.
@@ -192,7 +193,23 @@ struct HiddenDataEmSummary {
   MaxEntOptions m_step = options.m_step;
   m_step.optimizer.deadline = options.deadline;
   m_step.lbfgs.deadline = options.deadline;
-  const std::span<double> policy = w.maxent.policy.first(mdp.sizes.rows() * static_cast<std::size_t>(horizon));
+  const bool stationary = m_step.policy == MaxEntPolicy::kStationary;
+  if (stationary && !(mdp.discount < 1.0)) return Status::kInvalidArgument;
+  const double discount = ModelDiscount(m_step, mdp);
+  // The learner's policy: horizon slices, or the stationary form's one.
+  const std::span<double> policy =
+      w.maxent.policy.first(mdp.sizes.rows() * static_cast<std::size_t>(stationary ? 1 : horizon));
+  // The policy of `x` into `policy` (and its reward into w.maxent.reward).
+  auto refresh_policy = [&](std::span<const double> x) {
+    IRL_RETURN_IF_ERROR(ComputeReward(mdp, x, w.maxent.reward));
+    if (!stationary) {
+      return SolveFiniteHorizonSoftValueIteration(mdp, w.maxent.reward, horizon, discount, w.maxent.soft,
+                                                  w.maxent.values, policy);
+    }
+    SoftValueIterationOptions soft = m_step.stationary;
+    soft.deadline = Deadline{};
+    return SolveSoftValueIteration(mdp, w.maxent.reward, soft, w.maxent.soft, w.maxent.values, policy, nullptr);
+  };
   // Weights at the M-step's magnitude bound (HiddenDataEmSummary::weights_at_cap).
   auto count_at_cap = [&](std::span<const double> x) {
     const double cap = options.m_step_method == MStepMethod::kAdaptiveExponentiatedGradient
@@ -209,7 +226,7 @@ struct HiddenDataEmSummary {
   // Eq. 2.13 when Z is empty).
   if (options.complete_data_shortcut && !HasHiddenSteps(set) &&
       options.m_step_method == MStepMethod::kAdaptiveExponentiatedGradient && !options.m_step_hook.enabled()) {
-    IRL_RETURN_IF_ERROR(ComputeDemonstrationStatistics(mdp, set, HiddenSteps::kRequireComplete, m_step.discount, w.stats));
+    IRL_RETURN_IF_ERROR(ComputeDemonstrationStatistics(mdp, set, HiddenSteps::kRequireComplete, discount, w.stats));
     for (std::size_t f = 0; f < features; ++f) weights[f] = 0.0;
     OptimizerSummary m_summary;
     IRL_RETURN_IF_ERROR(SolveMaxEnt(mdp, w.stats, m_step, w.maxent, weights, &m_summary));
@@ -219,7 +236,7 @@ struct HiddenDataEmSummary {
     sum.restarts_converged = m_summary.termination == Termination::kConverged ? 1 : 0;
     sum.termination = m_summary.termination;
     sum.weights_at_cap = count_at_cap(weights);
-    return EvaluateMaxEntDual(mdp, w.stats, m_step.discount, weights, w.maxent, &sum.best_entropy, {});
+    return EvaluateMaxEntDual(mdp, w.stats, m_step, weights, w.maxent, &sum.best_entropy, {});
   }
   // The E-step of options.e_step under the policy in the workspace, into w.stats (and the step
   // marginals when `marginals`); *cut says whether the deadline cut a sampled one short.
@@ -227,7 +244,7 @@ struct HiddenDataEmSummary {
     EStepModel model;
     model.policy = policy;
     model.hidden_candidates = options.hidden_candidates;
-    model.discount = m_step.discount;
+    model.discount = discount;
     out->stats = &w.stats;
     if (marginals) out->step_marginals = w.step_marginals.first(mdp.sizes.rows() * static_cast<std::size_t>(horizon));
     *cut = false;
@@ -261,9 +278,7 @@ struct HiddenDataEmSummary {
     for (std::size_t f = 0; f < features; ++f) {
       w.current[f] = options.initial_weight_range * (2.0 * rng.NextDouble() - 1.0);
     }
-    IRL_RETURN_IF_ERROR(ComputeReward(mdp, w.current, w.maxent.reward));
-    IRL_RETURN_IF_ERROR(SolveFiniteHorizonSoftValueIteration(mdp, w.maxent.reward, horizon, m_step.discount,
-                                                             w.maxent.soft, w.maxent.values, policy));
+    IRL_RETURN_IF_ERROR(refresh_policy(w.current));
     double log_likelihood = 0.0;
     bool ran = false;
     bool partial_statistics = false;  // the last E-step was cut short
@@ -293,9 +308,7 @@ struct HiddenDataEmSummary {
                                                       w.current));
         cut = options.deadline.Expired();
         // The next E-step reads the policy of the M-step's weights; the hook need not leave it.
-        IRL_RETURN_IF_ERROR(ComputeReward(mdp, w.current, w.maxent.reward));
-        IRL_RETURN_IF_ERROR(SolveFiniteHorizonSoftValueIteration(mdp, w.maxent.reward, horizon, m_step.discount,
-                                                                 w.maxent.soft, w.maxent.values, policy));
+        IRL_RETURN_IF_ERROR(refresh_policy(w.current));
       } else if (stochastic) {
         StochasticMStepOptions sgd = options.stochastic;
         sgd.variant = options.m_step_method == MStepMethod::kSgd         ? StochasticMStep::kSgd
@@ -303,6 +316,7 @@ struct HiddenDataEmSummary {
                                                                          : StochasticMStep::kSgdEmpirical;
         sgd.deadline = options.deadline;
         sgd.l2 = L2PerStep(w.stats, m_step.l2);
+        if (stationary) sgd.policy = SgdPolicy::kStationary;  // slice 0 is what the E-step reads
         OptimizerSummary m_summary;
         IRL_RETURN_IF_ERROR(SolveStochasticMStep(mdp, out.step_marginals, w.stats.entries(), horizon, sgd,
                                                  w.maxent, w.stochastic, w.current, &m_summary));
@@ -347,7 +361,7 @@ struct HiddenDataEmSummary {
       }
     }
     double entropy = 0.0;
-    IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, w.stats, m_step.discount, w.current, w.maxent, &entropy, {}));
+    IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, w.stats, m_step, w.current, w.maxent, &entropy, {}));
     // A restart whose last E-step was cut has its entropy from partial statistics: it is kept
     // only if no complete restart can be compared with it.
     if (!have_best || (!partial_statistics && entropy > sum.best_entropy)) {
@@ -368,9 +382,7 @@ struct HiddenDataEmSummary {
   for (std::size_t f = 0; f < features; ++f) weights[f] = w.best[f];
   sum.weights_at_cap = count_at_cap(weights);
   // Leave the kept solution's policy in the workspace.
-  IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.maxent.reward));
-  return SolveFiniteHorizonSoftValueIteration(mdp, w.maxent.reward, horizon, m_step.discount, w.maxent.soft,
-                                              w.maxent.values, policy);
+  return refresh_policy(weights);
 }
 
 }  // namespace irl

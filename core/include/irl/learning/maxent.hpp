@@ -13,6 +13,17 @@
 /// of lengths and terminal states. At the optimum the dual equals the entropy of the trajectory
 /// distribution, which Hidden Data EM uses to choose among restarts.
 ///
+/// The stationary form (MaxEntOptions::policy = kStationary): the discounted, infinite-horizon
+/// maximum causal entropy program. One soft-max policy from soft value iteration to convergence
+/// with the MDP's discount gamma (< 1), and the dual
+///   L(theta) = sum_s start(s) V(s; theta) - theta . phi-hat_gamma,
+/// phi-hat_gamma the demonstrations' counts with step t weighted by gamma^t, whose gradient is
+/// the expected discounted counts from the first states (discounted visitation, Eq. 2.8) minus
+/// phi-hat_gamma. It needs S A of policy memory instead of H S A. A demonstration is taken as a
+/// whole episode, run until a terminal state ends it: one cut short is matched as if its episode
+/// had ended with it (its unseen rest counts nothing in the data but does in the model), so logs
+/// cut short are better learned with the time-indexed form.
+///
 /// Regularisation: SolveMaxEnt minimises the negative log posterior under a Gaussian prior of
 /// precision l2 on the weights, per demonstrated step,
 ///   J(theta) = (N L(theta) + (l2 / 2) |theta|^2) / (N W) = L(theta) / W + l2 |theta|^2 / (2 N W),
@@ -42,6 +53,12 @@ enum class MaxEntOptimizer : std::uint8_t {
   kLbfgs,                          ///< limited-memory BFGS (MaxEntOptions::lbfgs)
 };
 
+/// The form of the learner's model (see the file comment).
+enum class MaxEntPolicy : std::uint8_t {
+  kTimeIndexed,  ///< finite horizon, a soft-max policy per number of steps to go (H S A)
+  kStationary,   ///< discounted, infinite horizon, one soft-max policy (S A), the MDP's discount
+};
+
 /// Largest L-BFGS memory a MaxEntWorkspace holds.
 inline constexpr int kMaxEntLbfgsMemory = 8;
 
@@ -52,9 +69,14 @@ struct MaxEntOptions {
   MaxEntOptimizer method = MaxEntOptimizer::kLbfgs;
   /// Used when method is kLbfgs; memory at most kMaxEntLbfgsMemory.
   LbfgsOptions lbfgs{};
-  /// Discount inside the learner's model; 1 is the undiscounted MaxEnt program. Must equal the
-  /// discount passed to ComputeDemonstrationStatistics.
+  /// Discount inside the time-indexed model; 1 is the undiscounted MaxEnt program. The
+  /// stationary form uses the MDP's discount instead. Must equal the discount passed to
+  /// ComputeDemonstrationStatistics (ModelDiscount says which).
   double discount = 1.0;
+  MaxEntPolicy policy = MaxEntPolicy::kTimeIndexed;
+  /// The stationary form's soft value iteration (its deadline is ignored: each solve runs to
+  /// the tolerance).
+  SoftValueIterationOptions stationary{};
   /// Precision of the Gaussian prior on the weights (1 / variance; see the file comment); 0 is
   /// the plain program. The default, 3, is the smallest of the l2 sweep's grid at which Hidden
   /// Data EM learns best from both optimal and soft experts (docs/gallery/README.md).
@@ -62,6 +84,7 @@ struct MaxEntOptions {
 
   [[nodiscard]] Status Validate() const {
     if (!(discount >= 0.0 && discount <= 1.0) || !(l2 >= 0.0 && IsFinite(l2))) return Status::kInvalidOptions;
+    IRL_RETURN_IF_ERROR(stationary.Validate());
     if (method == MaxEntOptimizer::kLbfgs) {
       return lbfgs.memory <= kMaxEntLbfgsMemory ? lbfgs.Validate() : Status::kInvalidOptions;
     }
@@ -135,6 +158,57 @@ struct MaxEntWorkspace {
   return Status::kOk;
 }
 
+/// The discount of the learner's model for `options` on `mdp`: the MDP's for the stationary
+/// form, options.discount for the time-indexed one. Demonstration statistics and E-steps weigh
+/// step t by it. O(1).
+[[nodiscard]] inline double ModelDiscount(const MaxEntOptions& options, const MdpView& mdp) {
+  return options.policy == MaxEntPolicy::kStationary ? mdp.discount : options.discount;
+}
+
+/// The stationary form's L(theta) and dL/dtheta (see the file comment), `gradient` possibly
+/// empty; `stats` must be computed with the MDP's discount. Leaves the stationary policy in the
+/// first S * A entries of w.policy and V in w.values. Requires discount < 1. O(sweeps S A K)
+/// for soft value iteration and as much for the visitation.
+[[nodiscard]] inline Status EvaluateStationaryMaxEntDual(const MdpView& mdp, const DemonstrationStatistics& stats,
+                                                         const SoftValueIterationOptions& soft,
+                                                         std::span<const double> weights, MaxEntWorkspace& w,
+                                                         double* dual, std::span<double> gradient) {
+  const auto features = static_cast<std::size_t>(mdp.num_features());
+  const auto states = static_cast<std::size_t>(mdp.num_states());
+  if (weights.size() != features || (!gradient.empty() && gradient.size() != features) || !(mdp.discount < 1.0) ||
+      stats.start.size() != states) {
+    return Status::kInvalidArgument;
+  }
+  if (w.policy.size() < mdp.sizes.rows()) return Status::kCapacityExceeded;
+  IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.reward));
+  const std::span<double> policy = w.policy.first(mdp.sizes.rows());
+  SoftValueIterationOptions solve = soft;
+  solve.deadline = Deadline{};
+  IRL_RETURN_IF_ERROR(SolveSoftValueIteration(mdp, w.reward, solve, w.soft, w.values, policy, nullptr));
+  double value = 0.0;
+  for (std::size_t s = 0; s < states; ++s) value += stats.start[s] * w.values[s];
+  for (std::size_t f = 0; f < features; ++f) value -= weights[f] * stats.feature_counts[f];
+  *dual = value;
+  if (gradient.empty()) return Status::kOk;
+  // The visitation lives in w.visitation.current: ComputeDiscountedVisitation uses only .next.
+  const std::span<double> visitation = w.visitation.current.first(states);
+  IRL_RETURN_IF_ERROR(ComputeDiscountedVisitation(mdp, policy, VisitationOptions{}, w.visitation, visitation, nullptr,
+                                                  stats.start));
+  IRL_RETURN_IF_ERROR(ExpectedFeatureCounts(mdp, policy, visitation, w.expected));
+  for (std::size_t f = 0; f < features; ++f) gradient[f] = w.expected[f] - stats.feature_counts[f];
+  return Status::kOk;
+}
+
+/// The dual of `options`' form (EvaluateMaxEntDual or EvaluateStationaryMaxEntDual).
+[[nodiscard]] inline Status EvaluateMaxEntDual(const MdpView& mdp, const DemonstrationStatistics& stats,
+                                               const MaxEntOptions& options, std::span<const double> weights,
+                                               MaxEntWorkspace& w, double* dual, std::span<double> gradient) {
+  if (options.policy == MaxEntPolicy::kStationary) {
+    return EvaluateStationaryMaxEntDual(mdp, stats, options.stationary, weights, w, dual, gradient);
+  }
+  return EvaluateMaxEntDual(mdp, stats, options.discount, weights, w, dual, gradient);
+}
+
 /// Total weight of the matched steps (the horizon for equal, undiscounted trajectories).
 [[nodiscard]] inline double TotalStepWeight(const DemonstrationStatistics& stats) {
   double total = 0.0;
@@ -152,10 +226,11 @@ struct MaxEntWorkspace {
 /// The objective SolveMaxEnt minimises, J(theta) = L(theta) / W + L2PerStep |theta|^2 / 2 (see
 /// the file comment), and its gradient if `gradient` is not empty. Fails as EvaluateMaxEntDual.
 [[nodiscard]] inline Status EvaluateMaxEntObjective(const MdpView& mdp, const DemonstrationStatistics& stats,
-                                                    double discount, double l2, std::span<const double> weights,
+                                                    const MaxEntOptions& options, std::span<const double> weights,
                                                     MaxEntWorkspace& w, double* objective,
                                                     std::span<double> gradient) {
-  IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, stats, discount, weights, w, objective, gradient));
+  const double l2 = options.l2;
+  IRL_RETURN_IF_ERROR(EvaluateMaxEntDual(mdp, stats, options, weights, w, objective, gradient));
   const double scale = 1.0 / TotalStepWeight(stats);
   const double lambda = L2PerStep(stats, l2);
   double norm = 0.0;
@@ -163,6 +238,18 @@ struct MaxEntWorkspace {
   *objective = *objective * scale + 0.5 * lambda * norm;
   for (std::size_t f = 0; f < gradient.size(); ++f) gradient[f] = gradient[f] * scale + lambda * weights[f];
   return Status::kOk;
+}
+
+/// The time-indexed objective with the given discount and prior (the other options at their
+/// defaults).
+[[nodiscard]] inline Status EvaluateMaxEntObjective(const MdpView& mdp, const DemonstrationStatistics& stats,
+                                                    double discount, double l2, std::span<const double> weights,
+                                                    MaxEntWorkspace& w, double* objective,
+                                                    std::span<double> gradient) {
+  MaxEntOptions options;
+  options.discount = discount;
+  options.l2 = l2;
+  return EvaluateMaxEntObjective(mdp, stats, options, weights, w, objective, gradient);
 }
 
 /// MaxEnt IRL: minimises EvaluateMaxEntObjective from the weights passed in (usually zero) with
@@ -174,8 +261,9 @@ struct MaxEntWorkspace {
                                         const MaxEntOptions& options, MaxEntWorkspace& workspace,
                                         std::span<double> weights, OptimizerSummary* summary) {
   IRL_RETURN_IF_ERROR(options.Validate());
+  if (options.policy == MaxEntPolicy::kStationary && !(mdp.discount < 1.0)) return Status::kInvalidArgument;
   auto objective = [&](std::span<const double> x, double* value, std::span<double> gradient) {
-    return EvaluateMaxEntObjective(mdp, stats, options.discount, options.l2, x, workspace, value, gradient);
+    return EvaluateMaxEntObjective(mdp, stats, options, x, workspace, value, gradient);
   };
   if (options.method == MaxEntOptimizer::kLbfgs) {
     IRL_RETURN_IF_ERROR(MinimizeLbfgs(objective, options.lbfgs, workspace.lbfgs, weights, summary));
@@ -184,7 +272,7 @@ struct MaxEntWorkspace {
   }
   // Leave the policy of the returned weights in the workspace.
   double dual = 0.0;
-  return EvaluateMaxEntDual(mdp, stats, options.discount, weights, workspace, &dual, {});
+  return EvaluateMaxEntDual(mdp, stats, options, weights, workspace, &dual, {});
 }
 
 }  // namespace irl

@@ -73,24 +73,28 @@ inline void PushForward(const MdpView& mdp, std::span<const double> policy, cons
 
 }  // namespace detail
 
-/// Discounted visitation (Eq. 2.8) from the MDP's initial distribution, by fixed-point
-/// iteration; the result sums to 1 / (1 - discount). Requires discount < 1 and a valid stochastic
-/// policy (S * A). O(S A K) per iteration.
+/// Discounted visitation (Eq. 2.8) from the MDP's initial distribution (or `start`, S entries,
+/// if not empty), by fixed-point iteration; the result sums to 1 / (1 - discount), less what
+/// terminal states end. Requires discount < 1 and a valid stochastic policy (S * A). O(S A K)
+/// per iteration.
 [[nodiscard]] inline Status ComputeDiscountedVisitation(const MdpView& mdp, std::span<const double> policy,
                                                        const VisitationOptions& options,
                                                        VisitationWorkspace& workspace,
                                                        std::span<double> visitation,
-                                                       VisitationSummary* summary) {
+                                                       VisitationSummary* summary,
+                                                       std::span<const double> start = {}) {
   IRL_RETURN_IF_ERROR(options.Validate());
   const auto states = static_cast<std::size_t>(mdp.num_states());
-  if (policy.size() != mdp.sizes.rows() || visitation.size() != states || !(mdp.discount < 1.0)) {
+  if (policy.size() != mdp.sizes.rows() || visitation.size() != states || !(mdp.discount < 1.0) ||
+      (!start.empty() && start.size() != states)) {
     return Status::kInvalidArgument;
   }
+  const std::span<const double> mu0 = start.empty() ? mdp.initial : start;
   if (workspace.next.size() < states) return Status::kCapacityExceeded;
   VisitationSummary local;
   VisitationSummary& sum = summary != nullptr ? *summary : local;
   sum = VisitationSummary{};
-  for (std::size_t s = 0; s < states; ++s) visitation[s] = mdp.initial[s];
+  for (std::size_t s = 0; s < states; ++s) visitation[s] = mu0[s];
   for (int it = 0; it < options.max_iterations; ++it) {
     if (options.deadline.Expired()) {
       sum.termination = Termination::kDeadline;
@@ -100,7 +104,7 @@ inline void PushForward(const MdpView& mdp, std::span<const double> policy, cons
     double change = 0.0;
     double largest = 0.0;
     for (std::size_t s = 0; s < states; ++s) {
-      const double v = mdp.initial[s] + mdp.discount * workspace.next[s];
+      const double v = mu0[s] + mdp.discount * workspace.next[s];
       const double diff = Abs(v - visitation[s]);
       change = diff > change ? diff : change;
       largest = v > largest ? v : largest;

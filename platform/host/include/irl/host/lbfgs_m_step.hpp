@@ -32,6 +32,8 @@ struct MaxEntLbfgsOptions {
   double discount = 1.0;
   /// Precision of the Gaussian prior on the weights, as MaxEntOptions::l2.
   double l2 = MaxEntOptions{}.l2;
+  /// The model's form, as MaxEntOptions::policy (the stationary form uses the MDP's discount).
+  MaxEntPolicy policy = MaxEntPolicy::kTimeIndexed;
   /// Accepted L-BFGS steps at most (each costs one or a few dual evaluations in its line search).
   int max_iterations = 200;
   /// Converged when the max-norm of the scaled gradient (the largest per-step mismatch between
