@@ -453,6 +453,10 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
        "with their scale); it applies to maxent, maxent-drop and the hdem algorithms"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --l2 -1",
        "irl: --l2: must be 0 or a positive number"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --policy daily",
+       "irl: --policy: \"daily\" is not one of time-indexed, stationary"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --policy time-indexed",
+       "irl: --policy time-indexed: irl-star's policy is the stationary optimal one of its weights"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --m-step sgd",
        "irl: --m-step sgd: maxent minimises the MaxEnt dual with lbfgs, lbfgs-ceres or aeg; the sgd M-steps are for "
        "the hdem algorithms"},
