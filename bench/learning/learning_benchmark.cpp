@@ -171,8 +171,10 @@ void BM_MaxEntSolveRandom25x4(benchmark::State& state) {
   if (stats.Create(b.arena, mdp.sizes, 10) != irl::Status::kOk || w.Create(b.arena, mdp.sizes, 10) != irl::Status::kOk) {
     state.SkipWithError("workspace");
   }
-  irl::MaxEntOptions maxent;  // defaults: AEG, stopping when the dual stalls
-  if (state.range(0) == 1) maxent.method = irl::MaxEntOptimizer::kLbfgs;
+  irl::MaxEntOptions maxent;  // the defaults but for the optimiser and the prior
+  maxent.method =
+      state.range(0) == 1 ? irl::MaxEntOptimizer::kLbfgs : irl::MaxEntOptimizer::kAdaptiveExponentiatedGradient;
+  maxent.l2 = static_cast<double>(state.range(1));
   int iterations = 0;
   int evaluations = 0;
   for (auto _ : state) {
@@ -193,8 +195,16 @@ void BM_MaxEntSolveRandom25x4(benchmark::State& state) {
   state.counters["solves_per_second"] = benchmark::Counter(static_cast<double>(state.iterations()),
                                                            benchmark::Counter::kIsRate);
 }
-// Arg: the core optimiser (0 adaptive exponentiated gradient, 1 L-BFGS). Issue goal: under 5 ms.
-BENCHMARK(BM_MaxEntSolveRandom25x4)->ArgName("lbfgs")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+// Args: the core optimiser (0 adaptive exponentiated gradient, 1 L-BFGS, the default) and the
+// prior's precision (0, or 3, the default). The demonstrations are an optimal expert's, whose
+// unregularised dual has no minimum. Goal: under 5 ms.
+BENCHMARK(BM_MaxEntSolveRandom25x4)
+    ->ArgNames({"lbfgs", "l2"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 3})
+    ->Args({1, 3})
+    ->Unit(benchmark::kMillisecond);
 
 // One stochastic M-step (2,000 updates) on a 25 x 4 random MDP against the step marginals of 10
 // complete trajectories of `length` steps (R9, Fig. 7.14). Args: variant (0 SGD with mu_t
