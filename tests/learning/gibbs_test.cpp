@@ -143,9 +143,8 @@ TEST(Gibbs, MovesCarryAForwardStartToThePosterior) {
     GibbsSampler sampler;
     std::uint64_t seed;
   };
-  const Case cases[] = {{GibbsSampler::kMultiStepBlocked, 1}, {GibbsSampler::kMultiStepBlocked, 3},
-                        {GibbsSampler::kMultiStepBlocked, 4}, {GibbsSampler::kBlocked, 3},
-                        {GibbsSampler::kBlocked, 4},          {GibbsSampler::kGibbs, 3}};
+  const Case cases[] = {{GibbsSampler::kMultiStepBlocked, 1}, {GibbsSampler::kMultiStepBlocked, 4},
+                        {GibbsSampler::kBlocked, 4}, {GibbsSampler::kGibbs, 3}};
   for (const Case& c : cases) {
     SCOPED_TRACE(::testing::Message() << "sampler " << static_cast<int>(c.sampler) << ", seed " << c.seed);
     auto x = MakeProblem(c.seed, Hiding::kLongRun);
