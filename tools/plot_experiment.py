@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Draws the figure of one experiment sweep (R1-R9, R16-R18 of REPRODUCTION.md, and l2) from its CSV.
+"""Draws the figure of one experiment sweep (R1-R9, R16-R18 of docs/gallery/README.md, and l2) from its CSV.
 
     python3 tools/plot_experiment.py build/host-release/experiments/r1.csv --out docs/gallery/r1.png
 
