@@ -1,4 +1,4 @@
-# The `irl` command-line program (DESIGN.md, "The irl program"). CLI11 is header-only, in the
+# The `irl` command-line program (docs/quickstart.md and docs/algorithms.md). CLI11 is header-only, in the
 # system include path.
 include(GNUInstallDirs)
 find_package(nlohmann_json 3.10 REQUIRED)

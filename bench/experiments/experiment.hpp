@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// The shared layer of the experiment sweeps that reproduce the dissertation's figures (R1-R9 of
-/// REPRODUCTION.md): a results file that gains one CSV row per finished trial and lets an
+/// docs/gallery/README.md): a results file that gains one CSV row per finished trial and lets an
 /// interrupted sweep resume, a runner that spreads trials over a two-thread pool, and the
 /// command-line flags every sweep understands.
 ///

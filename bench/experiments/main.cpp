@@ -1,5 +1,5 @@
 // irl_experiment: the sweeps that reproduce the dissertation's figures (R1-R9, R16-R18 of
-// REPRODUCTION.md), and l2, which measures the L2 weights and restart counts that the learners'
+// docs/gallery/README.md), and l2, which measures the L2 weights and restart counts that the learners'
 // defaults are chosen from. Each writes one CSV row per finished trial and resumes where it
 // stopped; tools/plot_experiment.py turns a CSV into the figure.
 

@@ -1,4 +1,4 @@
-# The experiment sweeps R1-R9, R16 and R18 (REPRODUCTION.md): a library of trial functions and the
+# The experiment sweeps R1-R9, R16 and R18 (docs/gallery/README.md): a library of trial functions and the
 # irl_experiment program. Included from bench/experiments and from tests/reproduction, so that a
 # build without benchmarks (the sanitizer preset) still has what the reproduction tests need.
 include_guard(GLOBAL)

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// One trial of each reproduction experiment (R1-R9, R16-R18 of REPRODUCTION.md, and the L2
+/// One trial of each reproduction experiment (R1-R9, R16-R18 of docs/gallery/README.md, and the L2
 /// sweep that chooses the default L2 weight and restarts) as a plain function of its setup and
 /// a seed. The sweeps run many of them and write the CSV rows; the reproduction tests run a few
 /// and assert the dissertation's claims on the numbers.

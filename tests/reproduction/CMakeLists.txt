@@ -1,4 +1,4 @@
-# Small seeded versions of the experiment sweeps R1-R9 (REPRODUCTION.md): each asserts its claim
+# Small seeded versions of the experiment sweeps R1-R9 (docs/gallery/README.md): each asserts its claim
 # on numbers. The resume tests run the irl_experiment program, kill it, and check that the rerun
 # neither repeats nor loses a trial. The sweeps' code is included here as well as from bench/, so
 # that these tests build in the sanitizer preset, which has no benchmarks.

@@ -1,4 +1,4 @@
-// Small seeded versions of the experiments R1-R9 and R16-R18 (REPRODUCTION.md), each asserting its claim on
+// Small seeded versions of the experiments R1-R9 and R16-R18 (docs/gallery/README.md), each asserting its claim on
 // numbers, and of the l2 sweep that the learners' default L2 weight and restarts are chosen from.
 // Trial seeds 1, 2, ... are the sweeps' trials 0, 1, ... (irl_experiment --seed 1, the default), so
 // every number here is also a row of the full sweep's CSV.

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Readers and writers for the file formats of DESIGN.md: MDP JSON ("irl-mdp/1"), weights JSON,
+/// Readers and writers for the file formats of docs/formats.md: MDP JSON ("irl-mdp/1"), weights JSON,
 /// demonstrations CSV, policy JSON (the output of `irl solve`) and transition-features JSON
 /// ("irl-transition-features/1", chapter 5).
 ///
