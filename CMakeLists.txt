@@ -36,6 +36,7 @@ if(IRL_FUZZ)
 endif()
 
 add_subdirectory(core)
+add_subdirectory(domains)
 add_subdirectory(platform)
 
 if(IRL_FUZZ)

@@ -4,7 +4,7 @@ find_package(benchmark REQUIRED)
 
 function(irl_add_benchmark NAME)
   add_executable(${NAME} ${ARGN})
-  target_link_libraries(${NAME} PRIVATE irl_core irl_platform benchmark::benchmark benchmark::benchmark_main)
+  target_link_libraries(${NAME} PRIVATE irl_core irl_domains irl_platform benchmark::benchmark benchmark::benchmark_main)
   target_compile_options(${NAME} PRIVATE ${IRL_WARNINGS} -Werror)
   if(IRL_BUILD_TESTS)
     # Keeps the suite building and running; the figures come from full runs, not from ctest.

@@ -1,11 +1,12 @@
 # Install headers, libraries and the CMake package so that another project can
-# find_package(irl) and link irl::core (and, on a host, irl::platform and irl::host).
+# find_package(irl) and link irl::core, irl::domains (and, on a host, irl::platform and irl::host).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/domains/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/platform/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set(irl_export_targets irl_core irl_platform)
+set(irl_export_targets irl_core irl_domains irl_platform)
 if(IRL_TARGET STREQUAL "baremetal")
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/platform/baremetal/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES ${PROJECT_SOURCE_DIR}/platform/baremetal/mps2_an500.ld DESTINATION ${CMAKE_INSTALL_LIBDIR}/irl)

@@ -6,6 +6,7 @@
 #include <iterator>
 #include <span>
 
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 #include "irl/platform/clock.hpp"
 #include "irl/platform/output.hpp"

@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 
 namespace {

@@ -8,7 +8,7 @@ add_library(irl_experiments STATIC
   ${CMAKE_CURRENT_LIST_DIR}/trials.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sweeps.cpp)
 target_include_directories(irl_experiments PUBLIC ${CMAKE_CURRENT_LIST_DIR})
-target_link_libraries(irl_experiments PUBLIC irl_core irl_host)
+target_link_libraries(irl_experiments PUBLIC irl_core irl_domains irl_host)
 target_compile_options(irl_experiments PRIVATE ${IRL_WARNINGS} -Werror)
 # Results go to the build tree's experiments/ folder unless --out says otherwise.
 target_compile_definitions(irl_experiments PRIVATE IRL_EXPERIMENTS_OUTPUT_DIR="${CMAKE_BINARY_DIR}/experiments")

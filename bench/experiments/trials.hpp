@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 
 namespace irl::experiments {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "irl/host/lbfgs_m_step.hpp"
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 
 namespace {

@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 
 namespace {

@@ -5,7 +5,7 @@
 #include <memory>
 #include <vector>
 
-#include "irl/mdp/random_mdp.hpp"
+#include "irl/domains/random_mdp.hpp"
 
 namespace irl {
 namespace {

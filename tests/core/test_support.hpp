@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 
 namespace irl::testing {

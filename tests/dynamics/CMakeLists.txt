@@ -2,4 +2,4 @@
 # solvers, error models with the full T, and the DBN_EM baseline.
 irl_add_test(NAME dynamics_test
   SOURCES feature_solvers_test.cpp transition_model_test.cpp dbn_em_test.cpp
-  LIBS irl_core)
+  LIBS irl_core irl_domains)

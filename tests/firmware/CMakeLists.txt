@@ -19,7 +19,7 @@ if(IRL_TARGET STREQUAL "baremetal")
   # irl_add_firmware_check(<name> <source>): a small image built like the smoke program.
   function(irl_add_firmware_check name source)
     add_executable(${name} ${source})
-    target_link_libraries(${name} PRIVATE irl_core irl_platform)
+    target_link_libraries(${name} PRIVATE irl_core irl_domains irl_platform)
     target_compile_options(${name} PRIVATE ${IRL_STRICT_WARNINGS})
     set_target_properties(${name} PROPERTIES SUFFIX ".elf")
   endfunction()

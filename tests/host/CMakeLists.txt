@@ -4,9 +4,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 irl_add_test(NAME irl_host_io_test
   SOURCES host_mdp_test.cpp mdp_io_test.cpp weights_policy_io_test.cpp demonstrations_io_test.cpp
           transition_features_io_test.cpp
-  LIBS irl_host)
+  LIBS irl_host irl_domains)
 
-irl_add_test(NAME irl_program_test SOURCES irl_program_test.cpp LIBS irl_host nlohmann_json::nlohmann_json)
+irl_add_test(NAME irl_program_test SOURCES irl_program_test.cpp LIBS irl_host irl_domains nlohmann_json::nlohmann_json)
 target_compile_definitions(irl_program_test PRIVATE IRL_PROGRAM="$<TARGET_FILE:irl>")
 add_dependencies(irl_program_test irl)
 
@@ -34,10 +34,10 @@ else()
 endif()
 
 # The L-BFGS M-step on Ceres against the core's adaptive exponentiated gradient, and irl learn --mstep lbfgs.
-irl_add_test(NAME irl_host_lbfgs_test SOURCES lbfgs_m_step_test.cpp LIBS irl_host nlohmann_json::nlohmann_json)
+irl_add_test(NAME irl_host_lbfgs_test SOURCES lbfgs_m_step_test.cpp LIBS irl_host irl_domains nlohmann_json::nlohmann_json)
 target_include_directories(irl_host_lbfgs_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/core ${PROJECT_SOURCE_DIR}/tests/learning)
 target_compile_definitions(irl_host_lbfgs_test PRIVATE IRL_PROGRAM="$<TARGET_FILE:irl>")
 add_dependencies(irl_host_lbfgs_test irl)
 
 # The exact transition-feature program on Ceres against the core's solver.
-irl_add_test(NAME irl_host_ceres_feature_test SOURCES ceres_feature_solver_test.cpp LIBS irl_host)
+irl_add_test(NAME irl_host_ceres_feature_test SOURCES ceres_feature_solver_test.cpp LIBS irl_host irl_domains)

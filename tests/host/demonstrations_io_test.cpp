@@ -8,6 +8,7 @@
 
 #include "io_test_util.hpp"
 #include "irl/host/io.hpp"
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 
 namespace irl::host {

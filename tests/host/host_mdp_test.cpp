@@ -7,6 +7,7 @@
 
 #include "irl/host/example.hpp"
 #include "irl/host/host_mdp.hpp"
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 
 namespace irl::host {

@@ -21,6 +21,7 @@
 
 #include "io_test_util.hpp"
 #include "program_runner.hpp"
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 #include "learning_support.hpp"
 

@@ -12,6 +12,7 @@
 #include "io_test_util.hpp"
 #include "irl/host/example.hpp"
 #include "irl/host/io.hpp"
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 
 namespace irl::host {

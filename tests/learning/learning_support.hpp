@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 #include "irl/learning/demonstrations.hpp"
 #include "test_support.hpp"

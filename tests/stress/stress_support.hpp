@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
 #include "irl/learning/demonstrations.hpp"
 #include "learning_support.hpp"

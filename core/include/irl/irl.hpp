@@ -1,6 +1,8 @@
 #pragma once
 /// \file
-/// Everything in the allocation-free core, for programs that want one include.
+/// Everything in the allocation-free core, for programs that want one include. The worlds of the
+/// experiments (random MDPs, the fugitive grid, ball sorting, the patrol) are a layer above the
+/// core: irl/domains/domains.hpp, target irl::domains.
 
 #include "irl/core/arena.hpp"
 #include "irl/core/deadline.hpp"
@@ -8,9 +10,6 @@
 #include "irl/core/random.hpp"
 #include "irl/core/status.hpp"
 #include "irl/core/text.hpp"
-#include "irl/domains/ball_sorting.hpp"
-#include "irl/domains/fugitive.hpp"
-#include "irl/domains/patrol.hpp"
 #include "irl/dynamics/dynamics.hpp"
 #include "irl/learning/demonstrations.hpp"
 #include "irl/learning/e_step.hpp"
@@ -21,7 +20,6 @@
 #include "irl/learning/optimizers.hpp"
 #include "irl/learning/stochastic_m_step.hpp"
 #include "irl/mdp/mdp.hpp"
-#include "irl/mdp/random_mdp.hpp"
 #include "irl/mdp/trajectory.hpp"
 #include "irl/metrics/metrics.hpp"
 #include "irl/solvers/policy_evaluation.hpp"
