@@ -43,6 +43,14 @@ if(IRL_TARGET STREQUAL "baremetal")
               -P ${IRL_FIRMWARE_SCRIPTS}/check_symbols.cmake)
   endforeach()
 
+  # The check itself: a canary object referencing each kind of forbidden symbol must be caught.
+  add_library(irl_forbidden_canary OBJECT forbidden_canary.cpp)
+  target_compile_options(irl_forbidden_canary PRIVATE -O0)
+  add_test(NAME firmware.symbol_check_catches_forbidden
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DELF=$<TARGET_OBJECTS:irl_forbidden_canary>"
+            "-DEXPECT=malloc;calloc;realloc;free;_Znwj;_Znaj;_ZnwjRKSt9nothrow_t;_ZnwjSt11align_val_t;_ZdlPv;_ZdaPv;_ZdlPvj;_ZdlPvSt11align_val_t;__cxa_allocate_exception;__cxa_throw;__cxa_begin_catch;__cxa_end_catch;__cxa_atexit;__gxx_personality_v0;_Unwind_Resume;_sbrk;printf;snprintf;fprintf"
+            -P ${IRL_FIRMWARE_SCRIPTS}/check_symbols.cmake)
+
   add_test(NAME firmware.smoke_image_size
     COMMAND ${IRL_ARM_SIZE} -B -d $<TARGET_FILE:irl_smoke>)
 
