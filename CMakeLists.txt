@@ -1,5 +1,11 @@
 cmake_minimum_required(VERSION 3.25)
-project(irl VERSION 0.1.0 DESCRIPTION "Onboard inverse reinforcement learning" LANGUAGES C CXX)
+# The version is written once, in core/include/irl/version.hpp.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/core/include/irl/version.hpp" irl_version_line
+     REGEX "kVersion\\[\\] = \"[0-9]+\\.[0-9]+\\.[0-9]+\";")
+if(NOT irl_version_line MATCHES "\"([0-9]+\\.[0-9]+\\.[0-9]+)\"")
+  message(FATAL_ERROR "core/include/irl/version.hpp: no kVersion = \"major.minor.patch\" line")
+endif()
+project(irl VERSION ${CMAKE_MATCH_1} DESCRIPTION "Onboard inverse reinforcement learning" LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -18,8 +18,21 @@ add_test(NAME docs_learn_from_file_matches_irl_learn
           $<TARGET_FILE:docs_learn_from_file> ${CMAKE_CURRENT_BINARY_DIR}/learn_from_file_scratch)
 set_tests_properties(docs_learn_from_file_matches_irl_learn PROPERTIES LABELS docs)
 
-# docs/quickstart.md: every line that starts with "$ irl " runs, in order, and succeeds.
-add_test(NAME docs_quickstart_commands_run
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/quickstart_test.sh $<TARGET_FILE:irl>
-          ${PROJECT_SOURCE_DIR}/docs/quickstart.md ${CMAKE_CURRENT_BINARY_DIR}/quickstart_scratch)
-set_tests_properties(docs_quickstart_commands_run PROPERTIES LABELS docs)
+# docs/quickstart.md: every "$ " line runs, in order, and prints what the document shows after it
+# (numbers to 1e-6; times and progress lines aside). Debian's Python, as the set-up script installs.
+add_test(NAME docs_quickstart_commands_print_what_it_shows
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_commands.py ${PROJECT_SOURCE_DIR}/docs/quickstart.md
+          ${CMAKE_CURRENT_BINARY_DIR}/quickstart_scratch --path $<TARGET_FILE_DIR:irl> --min 20)
+set_tests_properties(docs_quickstart_commands_print_what_it_shows PROPERTIES LABELS docs)
+
+# README.md: after the demo's steps (scripts/demo-steps, what `scripts/run-demo` runs into
+# build/demo), every line of the "## After that" block runs as shown, from a directory whose
+# build/host-release is this build. Needs the benchmarks, so not in the sanitizer presets.
+if(IRL_BUILD_BENCHMARKS)
+  add_test(NAME docs_readme_commands_run
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_commands.py ${PROJECT_SOURCE_DIR}/README.md
+            ${CMAKE_CURRENT_BINARY_DIR}/readme_scratch --block-after "## After that" --min 5
+            --link build/host-release=${CMAKE_BINARY_DIR}
+            "--setup=bash ${PROJECT_SOURCE_DIR}/scripts/demo-steps build/host-release/tools/irl build/demo")
+  set_tests_properties(docs_readme_commands_run PROPERTIES LABELS docs TIMEOUT 600)
+endif()

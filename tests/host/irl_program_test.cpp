@@ -21,6 +21,7 @@
 #include "program_runner.hpp"
 #include "irl/host/example.hpp"
 #include "irl/host/io.hpp"
+#include "irl/version.hpp"
 
 
 namespace irl::host {
@@ -402,7 +403,7 @@ TEST_F(IrlProgram, TheExampleTransitionFeaturesAreLearnedBack) {
   ASSERT_EQ(result["probabilities"].size(), 2u);
   EXPECT_NEAR(result["probabilities"][0].get<double>(), 0.8, 0.05);
   EXPECT_NEAR(result["probabilities"][1].get<double>(), 0.8, 0.05);
-  EXPECT_EQ(result["error_model"].get<std::string>(), "other_actions");
+  EXPECT_EQ(result["error_model"].get<std::string>(), "other-actions");
   EXPECT_TRUE(result["log_likelihoods"]["stop"].is_null());
   for (const char* stage : {"irl learn-transitions: read demos.csv: 200 trajectories, 4000 steps (",
                             "irl learn-transitions: counted ", "irl learn-transitions: solved the exact program",
@@ -440,14 +441,23 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
       {"", "irl: A subcommand is required (see irl --help)"},
       {"teach", "irl: unknown subcommand \"teach\"; expected solve, sample, evaluate, learn, learn-transitions or example (see irl --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm magic",
-       "irl: --algorithm: \"magic\" is not one of maxent, maxent-drop, irl-star, hdem-enumerate, hdem-exact, "
-       "hdem-gibbs, hdem-blocked, hdem-blocked-3"},
+       "irl: --algorithm: magic not in {maxent,maxent-drop,irl-star,hdem-enumerate,hdem-exact,hdem-gibbs,"
+       "hdem-blocked,hdem-blocked-3} (see irl learn --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --m-step newton",
-       "irl: --m-step: \"newton\" is not one of lbfgs, lbfgs-ceres, aeg, sgd, sgd-approx, sgd-empirical"},
+       "irl: --m-step: newton not in {lbfgs,lbfgs-ceres,aeg,sgd,sgd-approx,sgd-empirical} (see irl learn --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step sgd",
-       "irl: --m-step sgd: only maxent, maxent-drop and the hdem algorithms have a choice of M-step"},
+       "irl: --m-step: irl-star does not use it; it applies to maxent, maxent-drop and the hdem algorithms"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step lbfgs",
-       "irl: --m-step lbfgs: only maxent, maxent-drop and the hdem algorithms have a choice of M-step"},
+       "irl: --m-step: irl-star does not use it; it applies to maxent, maxent-drop and the hdem algorithms"},
+      // Settings a learner does not read are refused, not ignored.
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --restarts 3",
+       "irl: --restarts: maxent does not use it; it applies to the hdem algorithms"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --seed 3",
+       "irl: --seed: irl-star does not use it; it applies to the hdem algorithms (their random starting weights and "
+       "Gibbs chains)"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent-drop --hidden-states 2",
+       "irl: --hidden-states: maxent-drop does not use it; it applies to irl-star and the hdem algorithms "
+       "(maxent-drop leaves hidden steps out wherever they are)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --l2 0.01",
        "irl: --l2: irl-star has no L2 term (its policy is the optimal one of the weights, which does not change "
        "with their scale); it applies to maxent, maxent-drop and the hdem algorithms"},
@@ -520,7 +530,7 @@ TEST_F(IrlProgram, LearnRecoversTheGridworldBehaviourWithEveryAlgorithm) {
       {"hdem-blocked-3", "occluded.csv"}};
   for (const auto& [algorithm, demos] : runs) {
     SCOPED_TRACE(algorithm);
-    const std::string hidden = demos == "occluded.csv" ? " --hidden-states 2,3" : "";
+    const std::string hidden = demos == "occluded.csv" && algorithm != "maxent-drop" ? " --hidden-states 2,3" : "";
     const Json result = Json::parse(Ok("learn --mdp ex/mdp.json --demos " + demos + " --algorithm " + algorithm +
                                        hidden + " --out " + algorithm + ".json && cat " + algorithm + ".json"));
     ASSERT_EQ(result["weights"].size(), 3u);
@@ -529,6 +539,26 @@ TEST_F(IrlProgram, LearnRecoversTheGridworldBehaviourWithEveryAlgorithm) {
     EXPECT_GE(result["seconds"].get<double>(), 0.0);
     const std::string termination = result["termination"].get<std::string>();
     EXPECT_TRUE(termination == "converged" || termination == "iteration_limit") << termination;
+    // How it was made: the registry's names, the settings the learner read (null where it reads
+    // none), the version; and the objective or likelihood the learner defines.
+    const bool hdem = algorithm.rfind("hdem-", 0) == 0;
+    EXPECT_EQ(result["algorithm"].get<std::string>(), algorithm);
+    EXPECT_EQ(result["version"].get<std::string>(), std::string(irl::kVersion));
+    EXPECT_EQ(result["m_step"].is_null(), algorithm == "irl-star");
+    if (algorithm != "irl-star") {
+      EXPECT_EQ(result["m_step"].get<std::string>(), "lbfgs");
+    }
+    EXPECT_EQ(result["seed"].is_null(), !hdem);
+    EXPECT_EQ(result["restarts"].is_null(), !hdem);
+    if (hdem) {
+      EXPECT_EQ(result["seed"].get<int>(), 1);
+    }
+    EXPECT_EQ(result["objective"].is_null(), hdem);
+    EXPECT_EQ(result["entropy"].is_null(), !hdem);
+    EXPECT_EQ(result["log_likelihood"].is_null(), algorithm != "hdem-exact") << result.dump();
+    if (algorithm == "hdem-exact") {
+      EXPECT_LT(result["log_likelihood"].get<double>(), 0.0);
+    }
     // The learned reward's optimal policy takes the optimal action in most states.
     const Json scores = Json::parse(Ok(std::string(kEvaluate) + " --learned-weights " + algorithm + ".json"));
     EXPECT_GE(scores["lba"].get<double>(), 0.6) << scores.dump();
@@ -647,7 +677,7 @@ TEST_F(LearnTransitions, RecoversTheFeatureProbabilitiesAndChoosesStop) {
   EXPECT_EQ(result["error_model"].get<std::string>(), "stop");
   const Json& ll = result["log_likelihoods"];
   EXPECT_EQ(ll["stop"].get<double>(), 0.0);
-  EXPECT_TRUE(ll["other_actions"].is_null());
+  EXPECT_TRUE(ll["other-actions"].is_null());
   EXPECT_TRUE(ll["nearby"].is_null());
   EXPECT_NEAR(ll["uniform"].get<double>(), demos_.failures * std::log(0.25), 1e-6 * demos_.failures);
 }

@@ -527,7 +527,7 @@ TEST(IrlProgramLbfgs, LearnWithTheLbfgsMStepMatchesAegOnEveryMaxEntLearner) {
       {"hdem-blocked-3", "occluded.csv"}};
   for (const auto& [algorithm, demos] : runs) {
     SCOPED_TRACE(algorithm);
-    const std::string hidden = demos == "occluded.csv" ? " --hidden-states 2,3" : "";
+    const std::string hidden = demos == "occluded.csv" && algorithm != "maxent-drop" ? " --hidden-states 2,3" : "";
     const std::string learn = "learn --mdp ex/mdp.json --demos " + demos + " --algorithm " + algorithm + hidden;
     const Outcome lbfgs = Irl(dir, learn + " --m-step lbfgs --out lbfgs.json");
     ASSERT_EQ(lbfgs.status, 0) << lbfgs.err;

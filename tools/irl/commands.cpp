@@ -21,6 +21,7 @@
 #include "irl/host/example.hpp"
 #include "irl/host/host_mdp.hpp"
 #include "irl/host/io.hpp"
+#include "irl/host/learners.hpp"
 #include "irl/host/lbfgs_m_step.hpp"
 #include "irl/host/result.hpp"
 #include "irl/irl.hpp"
@@ -393,7 +394,9 @@ struct Learned {
   int iterations = 0;
   int weights_at_cap = 0;       ///< weights at the optimiser's magnitude bound
   double cap = 0.0;             ///< that bound
-  std::string extra;            ///< further JSON members, each ", \"name\": value"
+  double objective = std::numeric_limits<double>::quiet_NaN();       ///< minimised objective; NaN: none
+  double entropy = std::numeric_limits<double>::quiet_NaN();         ///< Hidden Data EM's; NaN: none
+  double log_likelihood = std::numeric_limits<double>::quiet_NaN();  ///< of the observations; NaN: none
 };
 
 /// How many of `weights` lie at the bound `cap` (within 0.1 %).
@@ -423,36 +426,33 @@ struct EmReporter {
 }  // namespace
 
 void RunLearn(const LearnOptions& options) {
-  static const char* const kAlgorithms[] = {"maxent", "maxent-drop", "irl-star", "hdem-enumerate", "hdem-exact",
-                                            "hdem-gibbs", "hdem-blocked", "hdem-blocked-3"};
-  bool known = false;
-  for (const char* a : kAlgorithms) known = known || options.algorithm == a;
-  if (!known) {
-    throw BadInput("--algorithm: \"" + options.algorithm.substr(0, 40) +
-                   "\" is not one of maxent, maxent-drop, irl-star, hdem-enumerate, hdem-exact, hdem-gibbs, "
-                   "hdem-blocked, hdem-blocked-3");
+  const host::LearnerEntry* learner = host::FindByName(host::kLearners, options.algorithm);
+  if (learner == nullptr) {
+    throw BadInput("--algorithm: \"" + options.algorithm.substr(0, 40) + "\" is not one of " +
+                   host::JoinedNamesOf(host::kLearners));
   }
-  const bool hdem = options.algorithm.rfind("hdem-", 0) == 0;
-  const bool maxent = options.algorithm == "maxent" || options.algorithm == "maxent-drop";
+  const host::MStepEntry* m_step_entry = host::FindByName(host::kMSteps, options.m_step);
+  if (m_step_entry == nullptr) {
+    throw BadInput("--m-step: \"" + options.m_step.substr(0, 40) + "\" is not one of " +
+                   host::JoinedNamesOf(host::kMSteps));
+  }
+  const bool hdem = learner->family == host::LearnerFamily::kHiddenDataEm;
+  const bool maxent = learner->family == host::LearnerFamily::kMaxEnt;
+  // A setting the chosen learner would not read is an error, not silently ignored.
+  const auto refuse = [&](bool given, bool applies, const std::string& flag, const std::string& users) {
+    if (given && !applies) throw BadInput(flag + ": " + options.algorithm + " does not use it; it applies to " + users);
+  };
+  refuse(options.m_step_given, learner->takes_m_step(), "--m-step", "maxent, maxent-drop and the hdem algorithms");
+  refuse(options.restarts_given, learner->takes_restarts(), "--restarts", "the hdem algorithms");
+  refuse(options.seed_given, learner->takes_seed(), "--seed",
+         "the hdem algorithms (their random starting weights and Gibbs chains)");
+  refuse(options.hidden_states_given, learner->takes_hidden_states(), "--hidden-states",
+         "irl-star and the hdem algorithms (maxent-drop leaves hidden steps out wherever they are)");
   // lbfgs is the core's L-BFGS (the one firmware runs), lbfgs-ceres the host layer's on Ceres.
-  const bool core_lbfgs = options.m_step == "lbfgs";
-  const bool lbfgs = options.m_step == "lbfgs-ceres";
-  MStepMethod m_step = MStepMethod::kAdaptiveExponentiatedGradient;
-  if (options.m_step == "sgd") {
-    m_step = MStepMethod::kSgd;
-  } else if (options.m_step == "sgd-approx") {
-    m_step = MStepMethod::kSgdApprox;
-  } else if (options.m_step == "sgd-empirical") {
-    m_step = MStepMethod::kSgdEmpirical;
-  } else if (options.m_step != "aeg" && !lbfgs && !core_lbfgs) {
-    throw BadInput("--m-step: \"" + options.m_step.substr(0, 40) +
-                   "\" is not one of lbfgs, lbfgs-ceres, aeg, sgd, sgd-approx, sgd-empirical");
-  }
-  if (!hdem && !maxent && options.m_step_given) {
-    throw BadInput("--m-step " + options.m_step + ": only maxent, maxent-drop and the hdem algorithms have a choice of "
-                   "M-step");
-  }
-  if (maxent && m_step != MStepMethod::kAdaptiveExponentiatedGradient) {
+  const bool lbfgs = m_step_entry->ceres;
+  const bool core_lbfgs = !lbfgs && m_step_entry->optimizer == MaxEntOptimizer::kLbfgs;
+  const MStepMethod m_step = m_step_entry->method;
+  if (maxent && !m_step_entry->for_maxent) {
     throw BadInput("--m-step " + options.m_step + ": " + options.algorithm +
                    " minimises the MaxEnt dual with lbfgs, lbfgs-ceres or aeg; the sgd M-steps are for the hdem "
                    "algorithms");
@@ -465,8 +465,7 @@ void RunLearn(const LearnOptions& options) {
   } else if (options.sgd_policy != "time-indexed") {
     throw BadInput("--sgd-policy: \"" + options.sgd_policy.substr(0, 40) + "\" is not one of time-indexed, stationary");
   }
-  const bool stochastic =
-      m_step == MStepMethod::kSgd || m_step == MStepMethod::kSgdApprox || m_step == MStepMethod::kSgdEmpirical;
+  const bool stochastic = m_step_entry->stochastic();
   if (sgd_policy != SgdPolicy::kTimeIndexed && !stochastic) {
     throw BadInput("--sgd-policy " + options.sgd_policy + ": only the sgd, sgd-approx and sgd-empirical M-steps have a "
                    "policy to choose");
@@ -544,9 +543,8 @@ void RunLearn(const LearnOptions& options) {
   Learned learned;
   learned.weights.assign(features, 0.0);
 
-  if (options.algorithm == "maxent" || options.algorithm == "maxent-drop") {
-    const HiddenSteps handling =
-        options.algorithm == "maxent" ? HiddenSteps::kRequireComplete : HiddenSteps::kDropHidden;
+  if (maxent) {
+    const HiddenSteps handling = learner->hidden_steps;
     HostArena memory(DemonstrationStatistics::Bytes(mdp.sizes, horizon) + MaxEntWorkspace::Bytes(mdp.sizes, horizon));
     DemonstrationStatistics stats;
     MaxEntWorkspace workspace;
@@ -564,6 +562,7 @@ void RunLearn(const LearnOptions& options) {
       Expect(host::SolveMaxEntLbfgs(mdp, stats, solver, workspace, learned.weights, &summary), "MaxEnt IRL (L-BFGS)");
       learned.termination = summary.termination;
       learned.iterations = summary.iterations;
+      learned.objective = summary.best_value;
       learned.cap = std::numeric_limits<double>::infinity();
     } else {
       MaxEntOptions solver;
@@ -576,9 +575,10 @@ void RunLearn(const LearnOptions& options) {
       Expect(SolveMaxEnt(mdp, stats, solver, workspace, learned.weights, &summary), "MaxEnt IRL");
       learned.termination = summary.termination;
       learned.iterations = summary.iterations;
+      learned.objective = summary.best_value;
       learned.cap = core_lbfgs ? solver.lbfgs.max_magnitude : solver.optimizer.max_magnitude;
     }
-  } else if (options.algorithm == "irl-star") {
+  } else if (learner->family == host::LearnerFamily::kIrlStar) {
     HostArena memory(IrlStarWorkspace::Bytes(mdp.sizes, horizon));
     IrlStarWorkspace workspace;
     Expect(workspace.Create(memory.arena(), mdp.sizes, horizon), "allocating IRL*");
@@ -594,6 +594,7 @@ void RunLearn(const LearnOptions& options) {
     Expect(SolveIrlStar(mdp, set, star, workspace, learned.weights, &summary), "IRL*");
     learned.termination = summary.termination;
     learned.iterations = summary.iterations;
+      learned.objective = summary.best_value;
   } else {
     HiddenDataEmOptions em;
     em.restarts = options.restarts;
@@ -606,16 +607,9 @@ void RunLearn(const LearnOptions& options) {
     em.m_step.method = optimizer;
     em.m_step.policy = form;
     em.stochastic.policy = sgd_policy;
-    if (options.algorithm == "hdem-enumerate") em.e_step = EStepMethod::kEnumeration;
-    if (options.algorithm == "hdem-exact") em.e_step = EStepMethod::kForwardBackward;
-    if (options.algorithm == "hdem-gibbs") em.e_step = EStepMethod::kGibbs;
-    if (options.algorithm == "hdem-blocked") em.e_step = EStepMethod::kBlockedGibbs;
-    if (options.algorithm == "hdem-blocked-3") {
-      em.e_step = EStepMethod::kMultiStepBlockedGibbs;
-      em.gibbs.block_length = 3;
-    }
-    const bool sampled = em.e_step == EStepMethod::kGibbs || em.e_step == EStepMethod::kBlockedGibbs ||
-                         em.e_step == EStepMethod::kMultiStepBlockedGibbs;
+    em.e_step = learner->e_step;
+    if (learner->block_length > 0) em.gibbs.block_length = learner->block_length;
+    const bool sampled = learner->sampled();
     const std::int32_t chain_steps = sampled ? set.total_steps() : 0;
     const int block = sampled ? em.gibbs.block_length : 0;
     HostArena memory(HiddenDataEmWorkspace::Bytes(mdp.sizes, horizon, chain_steps, block));
@@ -648,8 +642,8 @@ void RunLearn(const LearnOptions& options) {
     learned.cap = m_step != MStepMethod::kAdaptiveExponentiatedGradient ? em.stochastic.max_magnitude
                   : core_lbfgs                                          ? em.m_step.lbfgs.max_magnitude
                                                                         : em.m_step.optimizer.max_magnitude;
-    learned.extra = ", \"entropy\": " + Number(summary.best_entropy) +
-                    (sampled ? std::string() : ", \"log_likelihood\": " + Number(summary.log_likelihood));
+    learned.entropy = summary.best_entropy;
+    if (!sampled) learned.log_likelihood = summary.log_likelihood;
   }
   const double seconds = platform::SecondsSince(start);
   if (learned.weights_at_cap == 0 && learned.cap > 0.0 && std::isfinite(learned.cap)) {
@@ -667,18 +661,30 @@ void RunLearn(const LearnOptions& options) {
   for (std::size_t f = 0; f < features; ++f) text += (f ? ", " : "") + Number(learned.weights[f]);
   text += "], \"policy\": [";
   for (std::size_t s = 0; s < solution.policy.size(); ++s) text += (s ? ", " : "") + std::to_string(solution.policy[s]);
-  text += "], \"termination\": \"" + std::string(TerminationName(learned.termination)) +
-          "\", \"iterations\": " + std::to_string(learned.iterations) + ", \"seconds\": " + Number(seconds) +
-          ", \"form\": \"" + (options.algorithm == "irl-star" ? std::string("stationary") : options.policy) + "\"" +
-          ", \"l2\": " + Number(options.algorithm == "irl-star" ? 0.0 : options.l2) +
-          ", \"weights_at_cap\": " + std::to_string(learned.weights_at_cap) + learned.extra + "}\n";
+  // How the result was made, then how it came out. A member that does not apply to the learner
+  // is null, so that every result has the same members.
+  const auto number_or_null = [](double v) { return std::isnan(v) ? std::string("null") : Number(v); };
+  const auto name_or_null = [](bool applies, const std::string& name) {
+    return applies ? "\"" + name + "\"" : std::string("null");
+  };
+  text += "], \"algorithm\": \"" + std::string(learner->name) + "\"" +
+          ", \"m_step\": " + name_or_null(learner->takes_m_step(), std::string(m_step_entry->name)) +
+          ", \"seed\": " + (learner->takes_seed() ? std::to_string(options.seed) : std::string("null")) +
+          ", \"restarts\": " + (learner->takes_restarts() ? std::to_string(options.restarts) : std::string("null")) +
+          ", \"form\": \"" + (learner->takes_policy_form() ? options.policy : std::string("stationary")) + "\"" +
+          ", \"l2\": " + Number(learner->takes_l2() ? options.l2 : 0.0) + ", \"version\": \"" + kVersion + "\"" +
+          ", \"termination\": \"" + std::string(TerminationName(learned.termination)) +
+          "\", \"iterations\": " + std::to_string(learned.iterations) + ", \"seconds\": " + Short(seconds) +
+          ", \"objective\": " + number_or_null(learned.objective) + ", \"entropy\": " + number_or_null(learned.entropy) +
+          ", \"log_likelihood\": " + number_or_null(learned.log_likelihood) +
+          ", \"weights_at_cap\": " + std::to_string(learned.weights_at_cap) + "}\n";
   Emit(text, options.out);
   const std::string method = hdem ? " with M-step " + options.m_step
                              : maxent ? " with optimizer " + options.m_step
                                       : std::string();
   progress.Summary(options.algorithm + method + " on " + std::to_string(set.size()) + " trajectories: " +
                    TerminationName(learned.termination) + " after " + std::to_string(learned.iterations) +
-                   " iterations in " + Number(seconds) + " s");
+                   " iterations in " + Short(seconds) + " s");
 }
 
 namespace {
@@ -687,21 +693,15 @@ namespace {
 /// explain some observed transition, or is unavailable).
 std::string LogLikelihood(double value) { return std::isfinite(value) ? Number(value) : "null"; }
 
-/// The error model named on the command line; `auto` gives false.
+/// The error model named on the command line (the registry's names); `auto` gives false.
 bool ParseErrorModel(const std::string& text, ErrorModel* model) {
   if (text == "auto") return false;
-  if (text == "stop") {
-    *model = ErrorModel::kStop;
-  } else if (text == "other-actions") {
-    *model = ErrorModel::kOtherActions;
-  } else if (text == "nearby") {
-    *model = ErrorModel::kNearbyStates;
-  } else if (text == "uniform") {
-    *model = ErrorModel::kUniform;
-  } else {
-    throw BadInput("--error-model: \"" + text.substr(0, 40) +
-                   "\" is not one of auto, stop, other-actions, nearby, uniform");
+  const host::ErrorModelEntry* entry = host::FindByName(host::kErrorModels, text);
+  if (entry == nullptr || text.find('_') != std::string::npos) {
+    throw BadInput("--error-model: \"" + text.substr(0, 40) + "\" is not one of auto, " +
+                   host::JoinedNamesOf(host::kErrorModels));
   }
+  *model = entry->model;
   return true;
 }
 
@@ -784,7 +784,7 @@ void RunLearnTransitions(const LearnTransitionsOptions& options) {
       if (built == Status::kOk) break;
       if (built != Status::kCapacityExceeded) Expect(built, "building the learned transition function");
       if (successors == 255) {
-        throw BadInput("--error-model " + std::string(ErrorModelName(chosen)) +
+        throw BadInput("--error-model " + std::string(host::NameOf(chosen)) +
                        ": the learned transition function has more than 255 successors for some state-action, "
                        "more than an MDP file holds");
       }
@@ -794,17 +794,17 @@ void RunLearnTransitions(const LearnTransitionsOptions& options) {
 
   std::string text = "{\"probabilities\": [";
   for (std::size_t f = 0; f < probabilities.size(); ++f) text += (f ? ", " : "") + Number(probabilities[f]);
-  text += "], \"error_model\": \"" + std::string(ErrorModelName(chosen)) + "\", \"log_likelihoods\": {";
+  text += "], \"error_model\": \"" + std::string(host::NameOf(chosen)) + "\", \"log_likelihoods\": {";
   for (int k = 0; k < kErrorModelCount; ++k) {
     const auto e = static_cast<ErrorModel>(k);
-    text += std::string(k ? ", " : "") + "\"" + ErrorModelName(e) + "\": " + LogLikelihood(selection.LogLikelihood(e));
+    text += std::string(k ? ", " : "") + "\"" + std::string(host::NameOf(e)) + "\": " + LogLikelihood(selection.LogLikelihood(e));
   }
-  text += "}, \"constraints\": " + std::to_string(counts.constraints) + ", \"seconds\": " + Number(seconds) + "}\n";
+  text += "}, \"constraints\": " + std::to_string(counts.constraints) + ", \"seconds\": " + Short(seconds) + "}\n";
   Emit(text, options.out);
   progress.Summary(options.method + " on " + std::to_string(counts.transitions) + " observed transitions (" +
                    std::to_string(counts.successes) + " intended) in " + std::to_string(counts.constraints) +
                    " constraints; residual " + Number(summary.constraint_residual) + "; error model " +
-                   ErrorModelName(chosen) + " (" + std::to_string(selection.unintended_transitions) + " unintended)");
+                   std::string(host::NameOf(chosen)) + " (" + std::to_string(selection.unintended_transitions) + " unintended)");
 }
 
 }  // namespace irl::tools

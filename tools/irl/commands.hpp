@@ -79,6 +79,9 @@ struct LearnOptions {
   std::uint64_t seed = 1;
   double max_seconds = 0.0;       ///< 0: no limit
   int restarts = 1;
+  bool restarts_given = false;       ///< --restarts was on the command line
+  bool seed_given = false;           ///< --seed was on the command line
+  bool hidden_states_given = false;  ///< --hidden-states was on the command line
   double l2 = MaxEntOptions{}.l2;  ///< precision of the Gaussian prior on the weights (maxent and hdem)
   bool l2_given = false;           ///< --l2 was on the command line
   std::vector<int> hidden_states;  ///< where a hidden agent can be (Hidden Data EM); empty: anywhere

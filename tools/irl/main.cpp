@@ -16,6 +16,8 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "irl/host/learners.hpp"
+#include "irl/version.hpp"
 
 namespace {
 
@@ -51,12 +53,13 @@ void AddHiddenAlias(CLI::App* command, const std::string& name, T& target) {
 }
 
 int Run(int argc, char** argv) {
-  CLI::App app{"Onboard IRL: solve, sample and evaluate MDPs given as irl-mdp/1 JSON files.\n"
+  CLI::App app{"Onboard IRL: learn reward weights (and transition functions) from demonstrations with\n"
+               "hidden steps; solve, sample and evaluate MDPs given as irl-mdp/1 JSON files.\n"
                "Results are written as JSON or CSV to standard output (or --out FILE); progress\n"
                "goes to standard error. Bad input ends with exit status 2 and a one-line message.",
                "irl"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("irl ") + IRL_VERSION);
+  app.set_version_flag("--version", std::string("irl ") + irl::kVersion);
 
   irl::tools::SolveOptions solve;
   CLI::App* solve_cmd = app.add_subcommand(
@@ -127,14 +130,23 @@ int Run(int argc, char** argv) {
   learn_cmd->add_option("--demos", learn.demos, "demonstrations CSV (agent,traj,t,state,action); all agents' "
                                                 "trajectories are taken as one expert's")
       ->required();
-  learn_cmd->add_option("--algorithm", learn.algorithm,
-                        "maxent (complete data), maxent-drop (hidden steps removed), irl-star, hdem-enumerate, "
-                        "hdem-exact (forward-backward), hdem-gibbs, hdem-blocked, hdem-blocked-3")
-      ->required();
-  learn_cmd->add_option("--m-step", learn.m_step,
-                        "how the MaxEnt dual is minimised (maxent, maxent-drop and the hdem M-step): lbfgs (the "
-                        "core's L-BFGS, default), lbfgs-ceres (L-BFGS on Ceres, the host layer's), aeg (adaptive "
-                        "exponentiated gradient, the dissertation's); hdem only: sgd, sgd-approx, sgd-empirical");
+  // The choices and their descriptions come from the learner registry (irl/host/learners.hpp).
+  std::string algorithm_help = "the learner:";
+  for (const irl::host::LearnerEntry& e : irl::host::kLearners) {
+    algorithm_help += std::string(" ") + std::string(e.name) + " (" + std::string(e.summary) + ");";
+  }
+  algorithm_help.back() = '.';
+  learn_cmd->add_option("--algorithm", learn.algorithm, algorithm_help)
+      ->required()
+      ->check(CLI::IsMember(irl::host::NamesOf(irl::host::kLearners)));
+  std::string m_step_help = "how the MaxEnt dual is minimised (maxent, maxent-drop; the hdem M-step):";
+  for (const irl::host::MStepEntry& e : irl::host::kMSteps) {
+    m_step_help += std::string(" ") + std::string(e.name) + " (" + std::string(e.summary) +
+                   (e.for_maxent ? "" : "; hdem only") + ");";
+  }
+  m_step_help.back() = '.';
+  learn_cmd->add_option("--m-step", learn.m_step, m_step_help)
+      ->check(CLI::IsMember(irl::host::NamesOf(irl::host::kMSteps)));
   AddHiddenAlias(learn_cmd, "--mstep", learn.m_step);
   learn_cmd->add_option("--sgd-policy", learn.sgd_policy,
                         "the sgd M-steps' soft-max policy: time-indexed (finite-horizon, default; each refresh costs "
@@ -248,6 +260,9 @@ int Run(int argc, char** argv) {
     learn.l2_given = learn_cmd->count("--l2") > 0;
     learn.m_step_given = learn_cmd->count("--m-step") + learn_cmd->count("--mstep") > 0;
     learn.policy_given = learn_cmd->count("--policy") > 0;
+    learn.restarts_given = learn_cmd->count("--restarts") > 0;
+    learn.seed_given = learn_cmd->count("--seed") > 0;
+    learn.hidden_states_given = learn_cmd->count("--hidden-states") > 0;
     irl::tools::RunLearn(learn);
   }
   if (transitions_cmd->parsed()) irl::tools::RunLearnTransitions(transitions);

@@ -26,3 +26,4 @@
 #include "irl/solvers/soft_value_iteration.hpp"
 #include "irl/solvers/value_iteration.hpp"
 #include "irl/solvers/visitation.hpp"
+#include "irl/version.hpp"

@@ -1,0 +1,160 @@
+#pragma once
+/// \file
+/// The learner registry: the one table of names for the reward learners, their E-steps and
+/// M-steps and the transition error models, as `irl learn`, `irl learn-transitions`,
+/// `irl_experiment` and the docs spell them. Each entry says which core options it stands for
+/// and which command-line settings apply to it, so that a program can validate a choice and
+/// refuse a flag that the chosen learner would ignore.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "irl/dynamics/error_models.hpp"
+#include "irl/learning/demonstrations.hpp"
+#include "irl/learning/hidden_data_em.hpp"
+#include "irl/learning/maxent.hpp"
+
+namespace irl::host {
+
+/// The three families of reward learner.
+enum class LearnerFamily : std::uint8_t {
+  kMaxEnt,        ///< SolveMaxEnt on the demonstrations' statistics
+  kIrlStar,       ///< SolveIrlStar (section 4.1)
+  kHiddenDataEm,  ///< SolveHiddenDataEm (section 4.2)
+};
+
+/// One reward learner.
+struct LearnerEntry {
+  std::string_view name;
+  LearnerFamily family;
+  HiddenSteps hidden_steps;  ///< kMaxEnt: refuse (maxent) or drop (maxent-drop) hidden steps
+  EStepMethod e_step;        ///< kHiddenDataEm only
+  int block_length;          ///< kMultiStepBlockedGibbs: steps per block; else 0
+  std::string_view summary;
+
+  [[nodiscard]] constexpr bool sampled() const {
+    return family == LearnerFamily::kHiddenDataEm &&
+           (e_step == EStepMethod::kGibbs || e_step == EStepMethod::kBlockedGibbs ||
+            e_step == EStepMethod::kMultiStepBlockedGibbs);
+  }
+  /// Settings that only some learners read; a program refuses them for the others.
+  [[nodiscard]] constexpr bool takes_m_step() const { return family != LearnerFamily::kIrlStar; }
+  [[nodiscard]] constexpr bool takes_l2() const { return family != LearnerFamily::kIrlStar; }
+  [[nodiscard]] constexpr bool takes_policy_form() const { return family != LearnerFamily::kIrlStar; }
+  [[nodiscard]] constexpr bool takes_restarts() const { return family == LearnerFamily::kHiddenDataEm; }
+  [[nodiscard]] constexpr bool takes_seed() const { return family == LearnerFamily::kHiddenDataEm; }
+  [[nodiscard]] constexpr bool takes_hidden_states() const { return family != LearnerFamily::kMaxEnt; }
+};
+
+inline constexpr LearnerEntry kLearners[] = {
+    {"maxent", LearnerFamily::kMaxEnt, HiddenSteps::kRequireComplete, EStepMethod::kForwardBackward, 0,
+     "MaxEnt IRL (section 2.5); every step must be observed"},
+    {"maxent-drop", LearnerFamily::kMaxEnt, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward, 0,
+     "MaxEnt IRL on the observed steps, hidden ones left out"},
+    {"irl-star", LearnerFamily::kIrlStar, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward, 0,
+     "IRL*: feature counts matched on the observed states only (section 4.1)"},
+    {"hdem-enumerate", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kEnumeration, 0,
+     "Hidden Data EM, E-step by listing every completion (exponential; tiny problems)"},
+    {"hdem-exact", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward, 0,
+     "Hidden Data EM, exact forward-backward E-step"},
+    {"hdem-gibbs", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kGibbs, 0,
+     "Hidden Data EM, Gibbs E-step (one hidden node at a time)"},
+    {"hdem-blocked", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kBlockedGibbs, 0,
+     "Hidden Data EM, blocked Gibbs E-step (a step's state and action together)"},
+    {"hdem-blocked-3", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kMultiStepBlockedGibbs,
+     3, "Hidden Data EM, blocked Gibbs E-step over three steps at a time"},
+};
+
+/// One M-step (for kMaxEnt: the optimiser of the dual).
+struct MStepEntry {
+  std::string_view name;
+  MStepMethod method;          ///< HiddenDataEmOptions::m_step_method
+  MaxEntOptimizer optimizer;   ///< for the full-dual M-steps
+  bool ceres;                  ///< the host layer's L-BFGS on Ceres instead of a core optimiser
+  bool for_maxent;             ///< also the optimiser of maxent and maxent-drop
+  std::string_view summary;
+
+  [[nodiscard]] constexpr bool stochastic() const { return method != MStepMethod::kAdaptiveExponentiatedGradient; }
+};
+
+inline constexpr MStepEntry kMSteps[] = {
+    {"lbfgs", MStepMethod::kAdaptiveExponentiatedGradient, MaxEntOptimizer::kLbfgs, false, true,
+     "the core's L-BFGS on the dual (the default; what firmware runs)"},
+    {"lbfgs-ceres", MStepMethod::kAdaptiveExponentiatedGradient, MaxEntOptimizer::kLbfgs, true, true,
+     "L-BFGS of the host layer, on Ceres"},
+    {"aeg", MStepMethod::kAdaptiveExponentiatedGradient, MaxEntOptimizer::kAdaptiveExponentiatedGradient, false, true,
+     "adaptive exponentiated gradient (Eq. 2.23)"},
+    {"sgd", MStepMethod::kSgd, MaxEntOptimizer::kLbfgs, false, false,
+     "per-step gradient with the learner's own visitation (Eq. 6.15)"},
+    {"sgd-approx", MStepMethod::kSgdApprox, MaxEntOptimizer::kLbfgs, false, false,
+     "per-step gradient, one-step projection of the E-step's states (Eq. 6.16)"},
+    {"sgd-empirical", MStepMethod::kSgdEmpirical, MaxEntOptimizer::kLbfgs, false, false,
+     "per-step gradient at the E-step's own states (section 6.3.2)"},
+};
+
+/// The transition learner's error models (section 5.2); "auto" chooses by likelihood.
+struct ErrorModelEntry {
+  std::string_view name;
+  ErrorModel model;
+};
+
+inline constexpr ErrorModelEntry kErrorModels[] = {
+    {"stop", ErrorModel::kStop},
+    {"other-actions", ErrorModel::kOtherActions},
+    {"nearby", ErrorModel::kNearbyStates},
+    {"uniform", ErrorModel::kUniform},
+};
+
+/// The entry of `table` called `name`, or nullptr. Spelling with '_' for '-' (as older result
+/// files do) is accepted too.
+template <class Entry, std::size_t N>
+[[nodiscard]] const Entry* FindByName(const Entry (&table)[N], std::string_view name) {
+  for (const Entry& e : table) {
+    if (e.name.size() != name.size()) continue;
+    bool same = true;
+    for (std::size_t k = 0; k < name.size() && same; ++k) {
+      const char c = name[k] == '_' ? '-' : name[k];
+      same = c == e.name[k];
+    }
+    if (same) return &e;
+  }
+  return nullptr;
+}
+
+/// The names of `table`, in order: for CLI::IsMember and for messages.
+template <class Entry, std::size_t N>
+[[nodiscard]] std::vector<std::string> NamesOf(const Entry (&table)[N]) {
+  std::vector<std::string> names;
+  names.reserve(N);
+  for (const Entry& e : table) names.emplace_back(e.name);
+  return names;
+}
+
+/// "a, b, c": the names of `table` for a message.
+template <class Entry, std::size_t N>
+[[nodiscard]] std::string JoinedNamesOf(const Entry (&table)[N]) {
+  std::string text;
+  for (const Entry& e : table) text += (text.empty() ? "" : ", ") + std::string(e.name);
+  return text;
+}
+
+/// The registry's name of a Hidden Data EM E-step (the learner that runs it), or "unknown".
+[[nodiscard]] inline std::string_view LearnerNameOf(EStepMethod e_step) {
+  for (const LearnerEntry& e : kLearners) {
+    if (e.family == LearnerFamily::kHiddenDataEm && e.e_step == e_step) return e.name;
+  }
+  return "unknown";
+}
+
+/// The registry's name of an error model, as `irl learn-transitions --error-model` takes it.
+[[nodiscard]] inline std::string_view NameOf(ErrorModel model) {
+  for (const ErrorModelEntry& e : kErrorModels) {
+    if (e.model == model) return e.name;
+  }
+  return "unknown";
+}
+
+}  // namespace irl::host
