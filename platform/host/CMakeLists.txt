@@ -28,6 +28,7 @@ add_library(irl_host STATIC
   src/lbfgs_m_step.cpp
   src/io_transition_features.cpp
   src/ceres_feature_solver.cpp
+  src/sparse_evaluation.cpp
 )
 add_library(irl::host ALIAS irl_host)
 target_include_directories(irl_host PUBLIC

@@ -260,6 +260,12 @@ void RunSolvers() {
         "EvaluatePolicy (deterministic)");
   Check(EvaluatePolicy(mdp, g_reward, std::span<const double>(g_soft_policy), pe, g_exact) == Status::kOk,
         "EvaluatePolicy (stochastic)");
+  PolicyEvaluationWorkspace iterative;
+  Check(iterative.Create(arena, kStates, PolicyEvaluationMethod::kIterative) == Status::kOk,
+        "PolicyEvaluationWorkspace (iterative)");
+  Check(EvaluatePolicy(mdp, g_reward, std::span<const double>(g_soft_policy), iterative, g_exact) == Status::kOk &&
+            iterative.termination == Termination::kConverged,
+        "EvaluatePolicy (iterative)");
   Check(ComputeQValues(mdp, g_reward, g_values, g_q) == Status::kOk, "ComputeQValues");
   Check(ComputeDiscountedVisitation(mdp, g_soft_policy, {}, vis, g_visitation, nullptr) == Status::kOk,
         "ComputeDiscountedVisitation");

@@ -20,6 +20,7 @@
 #include "io_test_util.hpp"
 #include "program_runner.hpp"
 #include "irl/host/example.hpp"
+#include "irl/host/host_mdp.hpp"
 #include "irl/host/io.hpp"
 #include "irl/version.hpp"
 
@@ -137,6 +138,32 @@ TEST_F(IrlProgram, EvaluateOfASolvedPolicyFileAgreesWithItsWeights) {
   const Json optimal = Json::parse(Ok(std::string(kEvaluate) + " --policy optimal.json"));
   EXPECT_EQ(optimal["ile"].get<double>(), 0.0);
   EXPECT_EQ(optimal["lba"].get<double>(), 1.0);
+}
+
+// Past kMaxDenseEvaluateStates (and the dense solve's former cap of 10,000 states) evaluation is
+// iterative on the sparse table. A 12,000-state ring: action 1 moves on with probability 0.9,
+// action 0 stays; the feature pays 1 on action 1. The optimal policy moves everywhere (LBA 1,
+// ILE 0), and the policy that stays loses V = 1 / (1 - 0.9) = 10 in every state: ILE = 12,000 x
+// 10 in the 1-norm.
+TEST_F(IrlProgram, EvaluateHandlesMdpsBeyondTheDenseLimitOnTheSparseTable) {
+  constexpr std::int32_t kStates = 12'000;
+  host::HostMdp ring(MdpSizes{kStates, 2, 2, 1});
+  ASSERT_EQ(ring.Reset(MdpSizes{kStates, 2, 2, 1}, 0.9), Status::kOk);
+  for (std::int32_t s = 0; s < kStates; ++s) {
+    ASSERT_EQ(ring.AddTransition(s, 0, s, 1.0), Status::kOk);
+    ASSERT_EQ(ring.AddTransition(s, 1, (s + 1) % kStates, 0.9), Status::kOk);
+    ASSERT_EQ(ring.AddTransition(s, 1, s, 0.1), Status::kOk);
+    ASSERT_EQ(ring.SetFeature(s, 1, 0, 1.0), Status::kOk);
+  }
+  ASSERT_TRUE(host::WriteMdpFile((dir_ / "ring.json").string(), ring.view()).ok());
+  Write(dir_ / "pay.json", "{\"weights\": [1.0]}");
+  Write(dir_ / "flee.json", "{\"weights\": [-1.0]}");
+  const Json good = Json::parse(Ok("evaluate --mdp ring.json --true-weights pay.json --learned-weights pay.json"));
+  EXPECT_EQ(good["ile"].get<double>(), 0.0);
+  EXPECT_EQ(good["lba"].get<double>(), 1.0);
+  const Json bad = Json::parse(Ok("evaluate --mdp ring.json --true-weights pay.json --learned-weights flee.json"));
+  EXPECT_NEAR(bad["ile"].get<double>(), kStates * 10.0, 1e-4);
+  EXPECT_EQ(bad["lba"].get<double>(), 0.0);
 }
 
 TEST_F(IrlProgram, EvaluateTakesTheSoftPolicyFromSolve) {

@@ -290,13 +290,6 @@ void RunEvaluate(const EvaluateOptions& options) {
   const MdpView mdp = model->view();
   const std::vector<double> true_weights = LoadWeights(options.true_weights, mdp, options.mdp);
   RequireDiscounted(mdp, options.mdp, "evaluate");
-  if (mdp.num_states() > kMaxEvaluateStates) {
-    throw BadInput(Error{options.mdp, "states",
-                         std::to_string(mdp.num_states()) + " states exceed the limit of " +
-                             std::to_string(kMaxEvaluateStates) +
-                             " for irl evaluate, which solves a dense states x states system"}
-                       .Message());
-  }
   const std::vector<double> true_reward = Reward(mdp, true_weights, options.true_weights);
 
   host::Policy learned;
@@ -309,9 +302,14 @@ void RunEvaluate(const EvaluateOptions& options) {
     Check(host::CheckPolicyMatches(learned, options.policy, mdp, options.mdp));
   }
 
-  HostArena memory(MetricsWorkspace::Bytes(mdp.num_states(), mdp.num_actions()));
+  // Up to kMaxDenseEvaluateStates states the dense system is solved exactly; above, Gauss-Seidel
+  // on the sparse table, to 1e-10 in value, with no limit but memory.
+  const PolicyEvaluationMethod method = mdp.num_states() <= kMaxDenseEvaluateStates
+                                            ? PolicyEvaluationMethod::kDense
+                                            : PolicyEvaluationMethod::kIterative;
+  HostArena memory(MetricsWorkspace::Bytes(mdp.num_states(), mdp.num_actions(), method));
   MetricsWorkspace workspace;
-  Expect(workspace.Create(memory.arena(), mdp.num_states(), mdp.num_actions()), "allocating the metrics");
+  Expect(workspace.Create(memory.arena(), mdp.num_states(), mdp.num_actions(), method), "allocating the metrics");
   LearningMetrics metrics;
   if (learned.stochastic()) {
     ExpectSolved(EvaluateLearnedPolicy(mdp, true_reward, std::span<const double>(learned.probabilities),
@@ -321,6 +319,10 @@ void RunEvaluate(const EvaluateOptions& options) {
     ExpectSolved(EvaluateLearnedPolicy(mdp, true_reward, std::span<const std::int32_t>(learned.actions),
                                        workspace, &metrics),
                  "evaluating under the true reward", options.true_weights);
+  }
+  if (workspace.evaluation.termination != Termination::kConverged) {
+    throw Failure("evaluating under the true reward: Gauss-Seidel did not reach 1e-10 in " +
+                  std::to_string(workspace.evaluation.max_sweeps) + " sweeps (a discount very close to 1?)");
   }
   if (!std::isfinite(metrics.ile)) WeightsTooLarge(options.true_weights, "evaluating under the true reward overflowed");
   Emit("{\"ile\": " + Number(metrics.ile) + ", \"lba\": " + Number(metrics.lba) + "}\n", options.out);

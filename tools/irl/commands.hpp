@@ -27,8 +27,9 @@ class Failure : public std::runtime_error {
 
 /// Largest trajectories x length that `irl sample` produces.
 inline constexpr std::int64_t kMaxSampleSteps = 10'000'000;
-/// Largest state count `irl evaluate` accepts: it solves a dense S x S linear system.
-inline constexpr std::int32_t kMaxEvaluateStates = 10'000;
+/// Largest state count for which `irl evaluate` solves the dense S x S system exactly (32 MB);
+/// larger MDPs are evaluated iteratively on the sparse table.
+inline constexpr std::int32_t kMaxDenseEvaluateStates = 2'000;
 
 /// What every subcommand prints on standard error besides errors.
 struct Verbosity {

@@ -26,16 +26,19 @@ struct MetricsWorkspace {
   std::span<double> q{};                ///< Q* under the true reward, S * A
   std::span<std::int32_t> optimal_policy{};  ///< pi*, S
 
-  [[nodiscard]] static constexpr std::size_t Bytes(std::int32_t states, std::int32_t actions) {
+  /// `method`: how both policies are evaluated (kDense: exact, S^2 memory; kIterative: sparse).
+  [[nodiscard]] static constexpr std::size_t Bytes(std::int32_t states, std::int32_t actions,
+                                                   PolicyEvaluationMethod method = PolicyEvaluationMethod::kDense) {
     const auto n = static_cast<std::size_t>(states);
-    return ValueIterationWorkspace::Bytes(states) + PolicyEvaluationWorkspace::Bytes(states) +
+    return ValueIterationWorkspace::Bytes(states) + PolicyEvaluationWorkspace::Bytes(states, method) +
            2 * ArenaBytes<double>(n) + ArenaBytes<double>(n * static_cast<std::size_t>(actions)) +
            ArenaBytes<std::int32_t>(n);
   }
-  [[nodiscard]] Status Create(Arena& arena, std::int32_t states, std::int32_t actions) {
+  [[nodiscard]] Status Create(Arena& arena, std::int32_t states, std::int32_t actions,
+                              PolicyEvaluationMethod method = PolicyEvaluationMethod::kDense) {
     const auto n = static_cast<std::size_t>(states);
     IRL_RETURN_IF_ERROR(value_iteration.Create(arena, states));
-    IRL_RETURN_IF_ERROR(evaluation.Create(arena, states));
+    IRL_RETURN_IF_ERROR(evaluation.Create(arena, states, method));
     optimal_values = arena.Allocate<double>(n);
     learned_values = arena.Allocate<double>(n);
     q = arena.Allocate<double>(n * static_cast<std::size_t>(actions));

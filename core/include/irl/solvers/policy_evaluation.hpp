@@ -92,16 +92,40 @@ namespace irl {
   return Status::kOk;
 }
 
-/// Scratch for exact evaluation: the dense S x S system and its right-hand side.
+/// How EvaluatePolicy solves (I - discount P_pi) V = R_pi.
+enum class PolicyEvaluationMethod : std::uint8_t {
+  /// Gaussian elimination on the dense S x S system: exact to rounding, O(S^3) time and S^2
+  /// memory; for small MDPs (the firmware's, the experiments' random ones).
+  kDense,
+  /// Gauss-Seidel sweeps over the sparse transition table, in place: O(S A K) per sweep and no
+  /// memory beyond V, to an error bound of `tolerance` (see PolicyEvaluationWorkspace). For any
+  /// size the table fits in.
+  kIterative,
+};
+
+/// Scratch for policy evaluation: for kDense the S x S system and its right-hand side; nothing
+/// for kIterative, whose settings live here too.
 struct PolicyEvaluationWorkspace {
+  PolicyEvaluationMethod method = PolicyEvaluationMethod::kDense;
   std::span<double> matrix{};
   std::span<double> rhs{};
+  /// kIterative: stop when the largest change of a sweep, delta, bounds the error of V,
+  /// delta * discount / (1 - discount), below this (absolute, in reward units).
+  double tolerance = 1e-10;
+  int max_sweeps = 1000000;  ///< kIterative: stop (termination kIterationLimit) after this many sweeps
+  int sweeps = 0;            ///< kIterative: sweeps the last evaluation made
+  Termination termination = Termination::kConverged;  ///< kIterative: how the last evaluation ended
 
-  [[nodiscard]] static constexpr std::size_t Bytes(std::int32_t states) {
+  [[nodiscard]] static constexpr std::size_t Bytes(std::int32_t states,
+                                                   PolicyEvaluationMethod method = PolicyEvaluationMethod::kDense) {
+    if (method == PolicyEvaluationMethod::kIterative) return 0;
     const auto n = static_cast<std::size_t>(states);
     return ArenaBytes<double>(n * n) + ArenaBytes<double>(n);
   }
-  [[nodiscard]] Status Create(Arena& arena, std::int32_t states) {
+  [[nodiscard]] Status Create(Arena& arena, std::int32_t states,
+                              PolicyEvaluationMethod how = PolicyEvaluationMethod::kDense) {
+    method = how;
+    if (how == PolicyEvaluationMethod::kIterative) return Status::kOk;
     const auto n = static_cast<std::size_t>(states);
     matrix = arena.Allocate<double>(n * n);
     rhs = arena.Allocate<double>(n);
@@ -172,17 +196,71 @@ inline Status EvaluatePolicyExact(const MdpView& mdp, std::span<const double> re
   return Status::kOk;
 }
 
+/// Gauss-Seidel on V(s) = sum_a pi(a | s) (R(s, a) + discount sum_s' T(s, a, s') V(s')), from
+/// V = 0, in state order, in place. Each sweep is a discount-contraction in the max norm, so
+/// a sweep whose largest change is delta leaves an error of at most delta discount / (1 -
+/// discount).
+template <class PolicyProbability>
+inline Status EvaluatePolicyIterative(const MdpView& mdp, std::span<const double> reward,
+                                      PolicyProbability&& prob, PolicyEvaluationWorkspace& workspace,
+                                      std::span<double> values) {
+  const auto n = static_cast<std::size_t>(mdp.num_states());
+  if (reward.size() != mdp.sizes.rows() || values.size() != n) return Status::kInvalidArgument;
+  const double discount = mdp.discount;
+  if (!(discount < 1.0) || !(workspace.tolerance > 0.0)) return Status::kInvalidArgument;
+  for (double& v : values) v = 0.0;
+  const double bound = discount / (1.0 - discount);
+  workspace.sweeps = 0;
+  workspace.termination = Termination::kConverged;
+  while (workspace.sweeps < workspace.max_sweeps) {
+    ++workspace.sweeps;
+    double largest = 0.0;
+    for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
+      double v = 0.0;
+      for (std::int32_t a = 0; a < mdp.num_actions(); ++a) {
+        if (!mdp.IsApplicable(s, a)) continue;
+        const double p = prob(s, a);
+        if (p == 0.0) continue;
+        double next = 0.0;
+        for (int k = 0; k < mdp.SuccessorCount(s, a); ++k) {
+          next += mdp.Probability(s, a, k) * values[static_cast<std::size_t>(mdp.Next(s, a, k))];
+        }
+        v += p * (reward[mdp.Row(s, a)] + discount * next);
+      }
+      double& slot = values[static_cast<std::size_t>(s)];
+      const double change = Abs(v - slot);
+      if (change > largest || change != change) largest = change;
+      slot = v;
+    }
+    if (!IsFinite(largest)) return Status::kNumericalFailure;
+    if (largest * bound < workspace.tolerance) return Status::kOk;
+  }
+  workspace.termination = Termination::kIterationLimit;
+  return Status::kOk;
+}
+
+template <class PolicyProbability>
+inline Status EvaluatePolicyWith(const MdpView& mdp, std::span<const double> reward, PolicyProbability&& prob,
+                                 PolicyEvaluationWorkspace& workspace, std::span<double> values) {
+  if (workspace.method == PolicyEvaluationMethod::kIterative) {
+    return EvaluatePolicyIterative(mdp, reward, prob, workspace, values);
+  }
+  return EvaluatePolicyExact(mdp, reward, prob, workspace, values);
+}
+
 }  // namespace detail
 
-/// V^pi for a stochastic policy by solving (I - discount P_pi) V = R_pi exactly. Requires
-/// discount < 1. O(S^3) time, S^2 workspace. Fails with kInvalidArgument, kCapacityExceeded,
-/// a policy validation status, or kNumericalFailure (singular system).
+/// V^pi for a stochastic policy: the solution of (I - discount P_pi) V = R_pi, by the workspace's
+/// method (exact and O(S^3) for kDense, Gauss-Seidel to its tolerance for kIterative). Requires
+/// discount < 1. Fails with kInvalidArgument, kCapacityExceeded, a policy validation status,
+/// or kNumericalFailure (a singular system, or values that overflow). kIterative out of sweeps
+/// returns kOk with workspace.termination kIterationLimit.
 [[nodiscard]] inline Status EvaluatePolicy(const MdpView& mdp, std::span<const double> reward,
                                            std::span<const double> policy,
                                            PolicyEvaluationWorkspace& workspace,
                                            std::span<double> values) {
   IRL_RETURN_IF_ERROR(ValidateStochasticPolicy(mdp, policy));
-  return detail::EvaluatePolicyExact(
+  return detail::EvaluatePolicyWith(
       mdp, reward, [&](std::int32_t s, std::int32_t a) { return policy[mdp.Row(s, a)]; },
       workspace, values);
 }
@@ -193,7 +271,7 @@ inline Status EvaluatePolicyExact(const MdpView& mdp, std::span<const double> re
                                            PolicyEvaluationWorkspace& workspace,
                                            std::span<double> values) {
   IRL_RETURN_IF_ERROR(ValidateDeterministicPolicy(mdp, policy));
-  return detail::EvaluatePolicyExact(
+  return detail::EvaluatePolicyWith(
       mdp, reward,
       [&](std::int32_t s, std::int32_t a) {
         return policy[static_cast<std::size_t>(s)] == a ? 1.0 : 0.0;
