@@ -11,7 +11,7 @@ IRL_PACKAGES=(
   g++-aarch64-linux-gnu qemu-user
   gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
   qemu-system-arm
-  python3 python3-matplotlib
+  python3 python3-matplotlib python3-scipy
 )
 
 irl_missing_packages() {

@@ -36,6 +36,7 @@ except ImportError:
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
+import scipy.stats  # noqa: E402
 
 # Table 4.1 of the dissertation: balls correctly sorted, dropped, damaged (24 balls).
 TABLE_4_1 = {
@@ -512,39 +513,8 @@ def plot_l2(rows, out, source):
 
 
 # ---------------------------------------------------------------------------------------------
-# R16-R18: the t-test (own Student-t tail, no SciPy) and the two figures.
-
-
-def incomplete_beta(a, b, x):
-    """Regularised incomplete beta I_x(a, b) by its continued fraction (modified Lentz)."""
-    if x <= 0.0:
-        return 0.0
-    if x >= 1.0:
-        return 1.0
-    if x > (a + 1.0) / (a + b + 2.0):
-        return 1.0 - incomplete_beta(b, a, 1.0 - x)
-    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log1p(-x))
-    tiny = 1e-300
-    c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)
-    d = 1.0 / (d if abs(d) > tiny else tiny)
-    f = d
-    for m in range(1, 501):
-        for coefficient in (m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m)),
-                            -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))):
-            d = 1.0 + coefficient * d
-            d = 1.0 / (d if abs(d) > tiny else tiny)
-            c = 1.0 + coefficient / c
-            c = c if abs(c) > tiny else tiny
-            f *= d * c
-        if abs(d * c - 1.0) < 1e-15:
-            break
-    return front * f / a
-
-
-def student_t_two_tailed(t, nu):
-    if math.isinf(t):
-        return 0.0
-    return incomplete_beta(0.5 * nu, 0.5, nu / (nu + t * t))
+# R16-R18: the t-tests (SciPy's, as the sweeps' own in bench/experiments/statistics.cpp, which
+# tests/reproduction holds to the same known values) and the two figures.
 
 
 def welch_t_test(a, b):
@@ -557,8 +527,8 @@ def welch_t_test(a, b):
     if sa + sb == 0.0:
         return (0.0, na + nb - 2, 1.0) if ma == mb else (math.copysign(math.inf, ma - mb), na + nb - 2, 0.0)
     nu = (sa + sb) ** 2 / (sa * sa / (na - 1) + sb * sb / (nb - 1))
-    t = (ma - mb) / math.sqrt(sa + sb)
-    return t, nu, student_t_two_tailed(t, nu)
+    result = scipy.stats.ttest_ind(a, b, equal_var=False)
+    return float(result.statistic), nu, float(result.pvalue)
 
 
 def paired_t_test(a, b):
@@ -568,8 +538,8 @@ def paired_t_test(a, b):
         return math.nan, math.nan, math.nan
     if sd == 0.0:
         return (0.0, n - 1, 1.0) if m == 0.0 else (math.copysign(math.inf, m), n - 1, 0.0)
-    t = m / (sd / math.sqrt(n))
-    return t, n - 1, student_t_two_tailed(t, n - 1)
+    result = scipy.stats.ttest_rel(a, b)
+    return float(result.statistic), n - 1, float(result.pvalue)
 
 
 def format_p(p):

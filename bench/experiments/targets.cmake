@@ -6,6 +6,7 @@ include_guard(GLOBAL)
 add_library(irl_experiments STATIC
   ${CMAKE_CURRENT_LIST_DIR}/experiment.cpp
   ${CMAKE_CURRENT_LIST_DIR}/trials.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/statistics.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sweeps.cpp)
 target_include_directories(irl_experiments PUBLIC ${CMAKE_CURRENT_LIST_DIR})
 target_link_libraries(irl_experiments PUBLIC irl_core irl_domains irl_host)

@@ -24,6 +24,7 @@
 
 #include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
+#include "statistics.hpp"
 
 namespace irl::experiments {
 
@@ -373,24 +374,6 @@ struct PatrolWheelOutcome {
 
 /// "stop", "other_actions", "nearby_states", "uniform".
 [[nodiscard]] const char* ErrorModelField(ErrorModel model);
-
-/// A two-tailed t-test of equal means.
-struct TTestResult {
-  double t = 0.0;
-  double degrees_of_freedom = 0.0;
-  double p = 1.0;  ///< two-tailed
-};
-
-/// Welch's unequal-variance two-sample t-test (Welch-Satterthwaite degrees of freedom). Needs
-/// two samples of at least two values each; p = 1 and t = 0 when both variances are 0 and the
-/// means agree (p = 0 when they differ).
-[[nodiscard]] TTestResult WelchTTest(const std::vector<double>& a, const std::vector<double>& b);
-/// The paired t-test on a[k] - b[k] (equal sizes, at least two pairs).
-[[nodiscard]] TTestResult PairedTTest(const std::vector<double>& a, const std::vector<double>& b);
-/// The Student-t distribution's two-tailed tail Pr(|T| >= |t|) with `nu` degrees of freedom,
-/// I_{nu / (nu + t^2)}(nu / 2, 1 / 2) through the regularised incomplete beta function
-/// evaluated by its continued fraction.
-[[nodiscard]] double StudentTTwoTailed(double t, double nu);
 
 // ---------------------------------------------------------------------------------------------
 // R18: exact against Bernstein at 4, 124 and 496 constraints (section 7.3.5, Fig. 7.19)

@@ -9,3 +9,8 @@ irl_add_test(NAME reproduction_test
   LIBS irl_experiments)
 target_compile_definitions(reproduction_test PRIVATE IRL_EXPERIMENT_PROGRAM="$<TARGET_FILE:irl_experiment>")
 add_dependencies(reproduction_test irl_experiment)
+
+# tools/plot_experiment.py's t-tests (SciPy) against the values the C++ ones are held to above.
+add_test(NAME PlotScript.TTestsMatchTheSweepsOwn
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_statistics_test.py)
+set_tests_properties(PlotScript.TTestsMatchTheSweepsOwn PROPERTIES LABELS reproduction_test)

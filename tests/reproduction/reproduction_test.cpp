@@ -544,6 +544,9 @@ TEST(R16StudentT, TailMatchesKnownValues) {
   const TTestResult welch = WelchTTest({1.0, 2.0, 3.0}, {3.0, 5.0, 7.0});
   EXPECT_NEAR(welch.t, -3.0 / std::sqrt(5.0 / 3.0), 1e-12);
   EXPECT_NEAR(welch.degrees_of_freedom, (25.0 / 9.0) / ((1.0 / 9.0 + 16.0 / 9.0) / 2.0), 1e-12);
+  // SciPy's ttest_ind(equal_var=False) gives 0.10447888668472186; the plot script's test
+  // (plot_statistics_test.py) holds SciPy to the same value.
+  EXPECT_NEAR(welch.p, 0.10447888668, 1e-9);
 }
 
 TEST(R16PatrolFeatureProgram, MappingsHave4And124And496DistinctSets) {
