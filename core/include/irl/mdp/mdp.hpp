@@ -8,6 +8,9 @@
 /// holds K slots `next[r * K + k]`, `probability[r * K + k]`, of which the first
 /// `successor_count[r]` are used; the rest point at s with probability 0, so kernels may sweep all
 /// K slots without branching. `successor_count[r] == 0` means action a is not applicable in s.
+/// A terminal state (SetTerminal) ends the episode after one step in it: each of its rows is a
+/// single exit slot with probability 0, so every action is applicable there, Q = R, and no
+/// value or visitation flows on, with no branch in the kernels.
 /// Features are `features[r * F + f]`; the reward is R(s, a) = sum_f w_f phi_f(s, a).
 ///
 /// `MdpView` is the read-only, capacity-free view every algorithm takes. `MdpStorage` edits the
@@ -27,7 +30,7 @@ namespace irl {
 /// Marks a hidden (occluded) state or action, and "no action" in a policy.
 inline constexpr std::int32_t kHidden = -1;
 
-/// Tolerance on the sum of a probability row (DESIGN: within 1e-6 of 1).
+/// Tolerance on the sum of a probability row: within 1e-6 of 1 (docs/formats.md).
 inline constexpr double kRowSumTolerance = 1e-6;
 
 /// Run-time sizes of an MDP. `successors` is the slot count K per state-action.

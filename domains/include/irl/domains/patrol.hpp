@@ -46,8 +46,8 @@
 /// from the centre is the walking distance, |i - 15| for cell i.
 ///
 /// States: s = 4 * cell + heading, headings counter-clockwise from east (east 0, north 1, west 2,
-/// south 3); a heading angle theta belongs to the sector [k pi/2 - pi/4, k pi/2 + pi/4) (DESIGN:
-/// boundaries at odd multiples of pi/4).
+/// south 3); a heading angle theta belongs to the sector [k pi/2 - pi/4, k pi/2 + pi/4), with
+/// the boundaries at odd multiples of pi/4.
 ///
 /// Actions (A.1.3, A.1.4; "the Turn Around action is not used"): Forward, Left (turn in place 90
 /// degrees counter-clockwise), Right (clockwise), Stop. All four are applicable everywhere.

@@ -22,8 +22,8 @@ namespace irl::host {
 /// The three families of reward learner.
 enum class LearnerFamily : std::uint8_t {
   kMaxEnt,        ///< SolveMaxEnt on the demonstrations' statistics
-  kIrlStar,       ///< SolveIrlStar (section 4.1)
-  kHiddenDataEm,  ///< SolveHiddenDataEm (section 4.2)
+  kIrlStar,       ///< SolveIrlStar (section 4.2)
+  kHiddenDataEm,  ///< SolveHiddenDataEm (section 4.3)
 };
 
 /// One reward learner.
@@ -55,7 +55,7 @@ inline constexpr LearnerEntry kLearners[] = {
     {"maxent-drop", LearnerFamily::kMaxEnt, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward, 0,
      "MaxEnt IRL on the observed steps, hidden ones left out"},
     {"irl-star", LearnerFamily::kIrlStar, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward, 0,
-     "IRL*: feature counts matched on the observed states only (section 4.1)"},
+     "IRL*: feature counts matched on the observed states only (section 4.2)"},
     {"hdem-enumerate", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kEnumeration, 0,
      "Hidden Data EM, E-step by listing every completion (exponential; tiny problems)"},
     {"hdem-exact", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward, 0,
