@@ -23,6 +23,7 @@ import argparse
 import csv
 import math
 import os
+import re
 import sys
 import textwrap
 from collections import OrderedDict, defaultdict
@@ -40,39 +41,55 @@ import scipy.stats  # noqa: E402
 
 # Table 4.1 of the dissertation: balls correctly sorted, dropped, damaged (24 balls).
 TABLE_4_1 = {
-    "maxent_drop": (23, 1, 11),
-    "irl_star": (21, 3, 5),
-    "hdem": (23, 1, 0),
-    "maxent_complete": (23, 1, 0),
+    "maxent-drop": (23, 1, 11),
+    "irl-star": (21, 3, 5),
+    "hdem-exact": (23, 1, 0),
+    "maxent": (23, 1, 0),
 }
 
 LEARNER_LABELS = {
-    "maxent_drop": "MaxEnt IRL (occluded steps dropped)",
-    "irl_star": "IRL*",
-    "hdem": "Hidden Data EM",
-    "maxent_complete": "Occlusion-free control",
+    "maxent-drop": "MaxEnt IRL (occluded steps dropped)",
+    "irl-star": "IRL*",
+    "hdem-exact": "Hidden Data EM",
+    "maxent": "Occlusion-free control",
 }
-LEARNER_COLOURS = {"maxent_drop": "tab:red", "irl_star": "tab:blue", "hdem": "tab:green",
-                   "maxent_complete": "tab:gray"}
-ESTEP_LABELS = {"enumeration": "exact (enumeration)", "gibbs": "Gibbs (MCEM)",
-                "forward_backward": "exact (forward-backward)", "blocked_gibbs": "blocked Gibbs",
-                "multi_step_gibbs": "multi-step blocked Gibbs"}
-MSTEP_LABELS = {"sgd": "SGD", "sgd_approx": "SGD-Approx", "sgd_empirical": "SGD-Empirical",
+LEARNER_COLOURS = {"maxent-drop": "tab:red", "irl-star": "tab:blue", "hdem-exact": "tab:green",
+                   "maxent": "tab:gray"}
+ESTEP_LABELS = {"hdem-enumerate": "exact (enumeration)", "hdem-gibbs": "Gibbs (MCEM)",
+                "hdem-exact": "exact (forward-backward)", "hdem-blocked": "blocked Gibbs",
+                "hdem-blocked-3": "multi-step blocked Gibbs"}
+MSTEP_LABELS = {"sgd": "SGD", "sgd-approx": "SGD-Approx", "sgd-empirical": "SGD-Empirical",
                 "aeg": "adaptive exponentiated gradient"}
-MSTEP_COLOURS = {"sgd": "tab:blue", "sgd_approx": "tab:orange", "sgd_empirical": "tab:green", "aeg": "tab:gray"}
-ESTEP_COLOURS = {"enumeration": "tab:red", "gibbs": "tab:blue", "forward_backward": "tab:green",
-                 "blocked_gibbs": "tab:purple", "multi_step_gibbs": "tab:orange"}
+MSTEP_COLOURS = {"sgd": "tab:blue", "sgd-approx": "tab:orange", "sgd-empirical": "tab:green", "aeg": "tab:gray"}
+ESTEP_COLOURS = {"hdem-enumerate": "tab:red", "hdem-gibbs": "tab:blue", "hdem-exact": "tab:green",
+                 "hdem-blocked": "tab:purple", "hdem-blocked-3": "tab:orange"}
 
 
 class BadInput(Exception):
     pass
 
 
+# Names in older result files, and what the sweeps call them now (the learner registry's names,
+# irl/host/learners.hpp, hyphenated like the irl program's): read_rows renames them, so that old
+# and new files plot alike.
+OLD_NAMES = {"maxent-complete": "maxent", "hdem": "hdem-exact", "enumeration": "hdem-enumerate",
+             "forward-backward": "hdem-exact", "gibbs": "hdem-gibbs", "blocked-gibbs": "hdem-blocked",
+             "multi-step-gibbs": "hdem-blocked-3", "nearby-states": "nearby"}
+
+
+def current_name(value):
+    """A name as the sweeps write it now: '_' read as '-', and the old names renamed."""
+    if not re.fullmatch(r"[a-z][a-z0-9_-]*", value):
+        return value
+    value = value.replace("_", "-")
+    return OLD_NAMES.get(value, value)
+
+
 def read_rows(path):
     try:
         with open(path, newline="") as f:
             reader = csv.DictReader(f)
-            rows = [r for r in reader if None not in r.values()]
+            rows = [{k: current_name(v) for k, v in r.items()} for r in reader if None not in r.values()]
             return reader.fieldnames or [], rows
     except OSError as e:
         raise BadInput("cannot read %s: %s" % (path, e.strerror))
@@ -125,7 +142,7 @@ def detect(columns, rows):
         return "r6"
     if "method" in cols and "trajectories" in cols:
         occlusion = config_value(rows, "occlusion")
-        return {"none": "r3", "last_column": "r4", "uav": "r5"}.get(occlusion, "r3")
+        return {"none": "r3", "last-column": "r4", "uav": "r5"}.get(occlusion, "r3")
     if "method" in cols and "sorted" in cols:
         return "r7"
     if "trajectories" in cols and "ile" in cols:
@@ -265,7 +282,7 @@ def plot_e_step(rows, out, source):
 
 
 def plot_ball_sorting(rows, out, source):
-    methods = [m for m in ("maxent_drop", "irl_star", "hdem", "maxent_complete") if any(r["method"] == m for r in rows)]
+    methods = [m for m in ("maxent-drop", "irl-star", "hdem-exact", "maxent") if any(r["method"] == m for r in rows)]
     measures = (("sim_sorted", "sorted into its bin", "tab:green"), ("sim_wrong_bin", "wrong bin", "tab:purple"),
                 ("sim_dropped", "dropped", "tab:orange"), ("sim_damaged", "damaged", "tab:red"))
     fig, ax = plt.subplots(figsize=(9, 4.8))
@@ -402,9 +419,9 @@ def plot_m_step_time(rows, out, source):
 # ---------------------------------------------------------------------------------------------
 # l2: the L2 weight and the restarts of Hidden Data EM
 
-L2_LABELS = {"maxent_drop": "MaxEnt (hidden steps dropped)", "irl_star": "IRL* (no L2 term)",
-             "hdem_exact": "Hidden Data EM exact", "hdem_gibbs": "Hidden Data EM Gibbs"}
-L2_COLOURS = {"maxent_drop": "tab:red", "irl_star": "tab:blue", "hdem_exact": "tab:green", "hdem_gibbs": "tab:purple"}
+L2_LABELS = {"maxent-drop": "MaxEnt (hidden steps dropped)", "irl-star": "IRL* (no L2 term)",
+             "hdem-exact": "Hidden Data EM exact", "hdem-gibbs": "Hidden Data EM Gibbs"}
+L2_COLOURS = {"maxent-drop": "tab:red", "irl-star": "tab:blue", "hdem-exact": "tab:green", "hdem-gibbs": "tab:purple"}
 RESTART_STYLES = ["-", "--", ":", "-."]
 
 
@@ -420,7 +437,7 @@ def plot_l2(rows, out, source):
     zero_at = (min(positive) if positive else 1e-4) / 10.0
     ticks = [zero_at if w == 0 else w for w in weights]
     experts = [e for e in ("optimal", "soft") if any(r["expert"] == e for r in ok)]
-    restarts = sorted({int(r["restarts"]) for r in ok if r["method"] == "hdem_exact"})
+    restarts = sorted({int(r["restarts"]) for r in ok if r["method"] == "hdem-exact"})
     fig, axes = plt.subplots(1, len(experts) + 1, figsize=(5.4 * (len(experts) + 1), 5.6))
     lines = []
     dropped = []
@@ -444,8 +461,8 @@ def plot_l2(rows, out, source):
 
     for ax, expert in zip(axes, experts):
         # Gibbs first, so that the exact E-step's line, which it mostly coincides with, stays visible.
-        for method in ("maxent_drop", "hdem_gibbs", "hdem_exact"):
-            for i, restart in enumerate(restarts if method == "hdem_exact" else [None]):
+        for method in ("maxent-drop", "hdem-gibbs", "hdem-exact"):
+            for i, restart in enumerate(restarts if method == "hdem-exact" else [None]):
                 points = series(expert, method, restart)
                 if not points:
                     continue
@@ -456,16 +473,16 @@ def plot_l2(rows, out, source):
                 se = [p[2] / math.sqrt(p[3]) for p in points]
                 ax.errorbar([zero_at if p[0] == 0 else p[0] for p in points], [p[1] for p in points],
                             yerr=[[e if p[1] - e > 0 else 0.0 for p, e in zip(points, se)], se], marker="o",
-                            ms=3.5 if method != "hdem_gibbs" else 6, capsize=2, color=L2_COLOURS[method],
+                            ms=3.5 if method != "hdem-gibbs" else 6, capsize=2, color=L2_COLOURS[method],
                             linestyle=RESTART_STYLES[i % len(RESTART_STYLES)], linewidth=1.6 if i == 0 else 1.0,
-                            alpha=1.0 if i == 0 else 0.75, fillstyle="full" if method != "hdem_gibbs" else "none",
+                            alpha=1.0 if i == 0 else 0.75, fillstyle="full" if method != "hdem-gibbs" else "none",
                             label=name)
-        star = [number(r["ile"]) for r in ok if r["expert"] == expert and r["method"] == "irl_star"]
+        star = [number(r["ile"]) for r in ok if r["expert"] == expert and r["method"] == "irl-star"]
         if star:
             m, sd, n = mean_sd(star)
-            ax.axhline(m, color=L2_COLOURS["irl_star"], linestyle="-.", label=L2_LABELS["irl_star"])
+            ax.axhline(m, color=L2_COLOURS["irl-star"], linestyle="-.", label=L2_LABELS["irl-star"])
             if n > 1:
-                ax.axhspan(m - sd / math.sqrt(n), m + sd / math.sqrt(n), color=L2_COLOURS["irl_star"], alpha=0.1)
+                ax.axhspan(m - sd / math.sqrt(n), m + sd / math.sqrt(n), color=L2_COLOURS["irl-star"], alpha=0.1)
         x_axis(ax)
         ax.set_yscale("log")
         ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(base=10, subs=(1.0, 2.0, 3.0, 5.0)))
@@ -479,7 +496,7 @@ def plot_l2(rows, out, source):
     for j, expert in enumerate(experts):
         agreement = []
         for i, restart in enumerate(restarts):
-            subset = [r for r in ok if r["expert"] == expert and r["method"] == "hdem_exact"
+            subset = [r for r in ok if r["expert"] == expert and r["method"] == "hdem-exact"
                       and int(r["restarts"]) == restart and r["second_seed_same_policy"] != ""]
             groups = group(subset, ["l2"], "second_seed_same_policy")
             points = sorted((number(k[0]), *mean_sd(v)) for k, v in groups.items())

@@ -187,7 +187,7 @@ bool MakeEStepSweep(const ExperimentInfo& info, const Flags& flags, Sweep* sweep
   base.time_limit_seconds = flags.Double("time-limit", base.time_limit_seconds, 0.0, 1e6, error);
   std::vector<EStepMethod> methods;
   for (const std::string& name :
-       SplitCsvLine(flags.String("methods", "enumeration,gibbs,forward_backward"))) {
+       SplitCsvLine(flags.String("methods", "hdem-enumerate,hdem-gibbs,hdem-exact"))) {
     EStepMethod m{};
     if (!ParseEStepMethod(name, &m)) {
       if (error->empty()) *error = "--methods: unknown E-step \"" + name + "\"";
@@ -306,7 +306,7 @@ bool MakeMStepSweep(const ExperimentInfo& info, const Flags& flags, bool timing,
     return false;
   }
   std::vector<MStepMethod> methods;
-  for (const std::string& name : SplitCsvLine(flags.String("methods", "sgd,sgd_approx,sgd_empirical"))) {
+  for (const std::string& name : SplitCsvLine(flags.String("methods", "sgd,sgd-approx,sgd-empirical"))) {
     MStepMethod m{};
     if (!ParseMStepMethod(name, &m)) {
       if (error->empty()) *error = "--methods: unknown M-step \"" + name + "\"";
@@ -429,7 +429,7 @@ bool MakeSolverAgreementSweep(const ExperimentInfo& info, const Flags& flags, Sw
                            "full_range_difference", "full_range_truth_error"};
   sweep->config = "trajectories=" + std::to_string(base.trajectories) + ";length=" + std::to_string(base.length) +
                   ";truth=" + FormatDouble(base.low) + "-" + FormatDouble(base.high) +
-                  ";policy=uniform;error_model=other_actions;repeats=" + std::to_string(base.repeats);
+                  ";policy=uniform;error_model=other-actions;repeats=" + std::to_string(base.repeats);
   std::vector<std::vector<std::string>> keys;
   for (std::int32_t k = 0; k < kPatrolFeaturePrograms; ++k) {
     keys.push_back({FeatureProgramName(static_cast<PatrolFeatureProgram>(k))});
@@ -527,15 +527,15 @@ const std::vector<ExperimentInfo>& Experiments() {
       {"r4", "Fig. 4.4b", 100, 1000, "--points N,N,... (trajectory counts), --length L, --irl-star-start zero|random"},
       {"r5", "Fig. 4.4c", 100, 1000, "--points N,N,... (trajectory counts), --length L"},
       {"r6", "Fig. 4.6", 30, 200,
-       "--points N,N,... (trajectory counts), --lengths L,L, --methods enumeration,gibbs,forward_backward, "
+       "--points N,N,... (trajectory counts), --lengths L,L, --methods hdem-enumerate,hdem-gibbs,hdem-exact[,hdem-blocked,hdem-blocked-3], "
        "--hide-probability P, --em-iterations K, --max-completions C, --time-limit S"},
       {"r7", "Table 4.1", 100, 1000, "--pseudo-count C, --irl-star-evaluations E, --irl-star-start zero|random"},
       {"r8", "Fig. 7.13", 30, 1000,
-       "--points K,K,... (occluded states), --methods sgd,sgd_approx,sgd_empirical[,aeg], --trajectories N, "
+       "--points K,K,... (occluded states), --methods sgd,sgd-approx,sgd-empirical[,aeg], --trajectories N, "
        "--length L, --em-iterations K (at most), --sgd-iterations U, --sgd-policy stationary|time_indexed, "
        "--sgd-visitation recursive|carried"},
       {"r9", "Fig. 7.14", 10, 20,
-       "--points L,L,... (trajectory lengths), --methods sgd,sgd_approx,sgd_empirical[,aeg], --trajectories N, "
+       "--points L,L,... (trajectory lengths), --methods sgd,sgd-approx,sgd-empirical[,aeg], --trajectories N, "
        "--em-iterations K (exactly), --sgd-iterations U, --sgd-policy stationary|time_indexed, "
        "--sgd-visitation recursive|carried"},
       {"r16", "Fig. 7.17", 100, 1000,

@@ -8,18 +8,19 @@
 #include <memory>
 #include <span>
 
+#include "irl/host/learners.hpp"
 #include "irl/platform/clock.hpp"
 
 namespace irl::experiments {
 
 namespace {
 
-/// Sets *out to the value among `values` whose name_of() is `name`; false if none is. A '-' in
-/// `name` matches the '_' of a name, so the `irl` program's spellings (time-indexed, sgd-approx)
-/// are accepted beside the CSV's (time_indexed, sgd_approx).
+/// Sets *out to the value among `values` whose name_of() is `name`; false if none is. Names are
+/// the learner registry's (irl/host/learners.hpp) where it has them, hyphenated like the `irl`
+/// program's elsewhere; a '_' in `name` is read as '-', as older result files spell them.
 template <class E, std::size_t N, class NameOf>
 bool ParseByName(std::string name, const E (&values)[N], NameOf name_of, E* out) {
-  for (char& c : name) c = c == '-' ? '_' : c;
+  for (char& c : name) c = c == '_' ? '-' : c;
   for (const E v : values) {
     if (name == name_of(v)) {
       *out = v;
@@ -397,10 +398,10 @@ std::uint64_t SeedStream(std::uint64_t seed, std::uint64_t stream) {
 
 const char* LearnerName(Learner learner) {
   switch (learner) {
-    case Learner::kMaxEntDrop: return "maxent_drop";
-    case Learner::kIrlStar: return "irl_star";
-    case Learner::kHiddenDataEm: return "hdem";
-    case Learner::kMaxEntComplete: return "maxent_complete";
+    case Learner::kMaxEntDrop: return "maxent-drop";
+    case Learner::kIrlStar: return "irl-star";
+    case Learner::kHiddenDataEm: return "hdem-exact";
+    case Learner::kMaxEntComplete: return "maxent";
   }
   return "unknown";
 }
@@ -426,10 +427,10 @@ bool ParseExpertKind(const std::string& name, ExpertKind* expert) {
 
 const char* L2MethodName(L2Method method) {
   switch (method) {
-    case L2Method::kMaxEntDrop: return "maxent_drop";
-    case L2Method::kIrlStar: return "irl_star";
-    case L2Method::kHdemExact: return "hdem_exact";
-    case L2Method::kHdemGibbs: return "hdem_gibbs";
+    case L2Method::kMaxEntDrop: return "maxent-drop";
+    case L2Method::kIrlStar: return "irl-star";
+    case L2Method::kHdemExact: return "hdem-exact";
+    case L2Method::kHdemGibbs: return "hdem-gibbs";
   }
   return "unknown";
 }
@@ -443,21 +444,14 @@ bool ParseL2Method(const std::string& name, L2Method* method) {
 const char* FugitiveOcclusionName(FugitiveOcclusion occlusion) {
   switch (occlusion) {
     case FugitiveOcclusion::kNone: return "none";
-    case FugitiveOcclusion::kLastColumn: return "last_column";
+    case FugitiveOcclusion::kLastColumn: return "last-column";
     case FugitiveOcclusion::kUav: return "uav";
   }
   return "unknown";
 }
 
 const char* EStepMethodName(EStepMethod method) {
-  switch (method) {
-    case EStepMethod::kEnumeration: return "enumeration";
-    case EStepMethod::kForwardBackward: return "forward_backward";
-    case EStepMethod::kGibbs: return "gibbs";
-    case EStepMethod::kBlockedGibbs: return "blocked_gibbs";
-    case EStepMethod::kMultiStepBlockedGibbs: return "multi_step_gibbs";
-  }
-  return "unknown";
+  return host::LearnerNameOf(method).data();  // the registry's names are literals
 }
 
 bool ParseEStepMethod(const std::string& name, EStepMethod* method) {
@@ -470,8 +464,8 @@ const char* MStepMethodName(MStepMethod method) {
   switch (method) {
     case MStepMethod::kAdaptiveExponentiatedGradient: return "aeg";
     case MStepMethod::kSgd: return "sgd";
-    case MStepMethod::kSgdApprox: return "sgd_approx";
-    case MStepMethod::kSgdEmpirical: return "sgd_empirical";
+    case MStepMethod::kSgdApprox: return "sgd-approx";
+    case MStepMethod::kSgdEmpirical: return "sgd-empirical";
   }
   return "unknown";
 }
@@ -483,7 +477,7 @@ bool ParseMStepMethod(const std::string& name, MStepMethod* method) {
 }
 
 const char* SgdPolicyName(SgdPolicy policy) {
-  return policy == SgdPolicy::kStationary ? "stationary" : "time_indexed";
+  return policy == SgdPolicy::kStationary ? "stationary" : "time-indexed";
 }
 
 bool ParseSgdPolicy(const std::string& name, SgdPolicy* policy) {
@@ -502,10 +496,10 @@ bool ParseSgdVisitation(const std::string& name, SgdVisitation* visitation) {
 
 const char* RobotActionName(std::int32_t action) {
   switch (static_cast<RobotSortingAction>(action)) {
-    case RobotSortingAction::kBin1Firm: return "bin1_firm";
-    case RobotSortingAction::kBin1Soft: return "bin1_soft";
-    case RobotSortingAction::kBin2Firm: return "bin2_firm";
-    case RobotSortingAction::kBin2Soft: return "bin2_soft";
+    case RobotSortingAction::kBin1Firm: return "bin1-firm";
+    case RobotSortingAction::kBin1Soft: return "bin1-soft";
+    case RobotSortingAction::kBin2Firm: return "bin2-firm";
+    case RobotSortingAction::kBin2Soft: return "bin2-soft";
   }
   return "unknown";
 }
@@ -1089,13 +1083,7 @@ Status ObservePatroller(const PatrolWorld& world, const PatrolTransitionModel& m
 }  // namespace
 
 const char* ErrorModelField(ErrorModel model) {
-  switch (model) {
-    case ErrorModel::kStop: return "stop";
-    case ErrorModel::kOtherActions: return "other_actions";
-    case ErrorModel::kNearbyStates: return "nearby_states";
-    case ErrorModel::kUniform: return "uniform";
-  }
-  return "unknown";
+  return host::NameOf(model).data();  // the registry's names are literals
 }
 
 PatrolWheelOutcome RunPatrolWheelTrial(const PatrolWheelTrial& setup, std::uint64_t seed) {

@@ -209,7 +209,8 @@ struct EStepTimingTrial {
   double time_limit_seconds = 60.0;
 };
 
-/// "enumeration", "gibbs", "forward_backward" (and "blocked_gibbs", "multi_step_gibbs").
+/// The learner registry's names: "hdem-enumerate", "hdem-exact", "hdem-gibbs", "hdem-blocked",
+/// "hdem-blocked-3".
 [[nodiscard]] const char* EStepMethodName(EStepMethod method);
 [[nodiscard]] bool ParseEStepMethod(const std::string& name, EStepMethod* method);
 
@@ -268,7 +269,7 @@ struct BallSortingOutcome {
 // R8, R9: the stochastic-gradient M-steps of Hidden Data EM (Figs. 7.13 and 7.14)
 // ---------------------------------------------------------------------------------------------
 
-/// "aeg", "sgd", "sgd_approx" or "sgd_empirical" (the names in the CSV files).
+/// "aeg", "sgd", "sgd-approx" or "sgd-empirical", as `irl learn --m-step` spells them.
 [[nodiscard]] const char* MStepMethodName(MStepMethod method);
 [[nodiscard]] bool ParseMStepMethod(const std::string& name, MStepMethod* method);
 
@@ -372,7 +373,7 @@ struct PatrolWheelOutcome {
 
 [[nodiscard]] PatrolWheelOutcome RunPatrolWheelTrial(const PatrolWheelTrial& setup, std::uint64_t seed);
 
-/// "stop", "other_actions", "nearby_states", "uniform".
+/// "stop", "other-actions", "nearby", "uniform": the registry's names.
 [[nodiscard]] const char* ErrorModelField(ErrorModel model);
 
 // ---------------------------------------------------------------------------------------------

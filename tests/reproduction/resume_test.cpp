@@ -221,7 +221,7 @@ INSTANTIATE_TEST_SUITE_P(
         SweepCase{"r5", {"--points", "1,2", "--trials", "3", "--length", "2"}, 6},  // Hidden Data EM only: 2 x 3
         // 3 E-steps x 1 length x 1 trajectory count x 2
         SweepCase{"r6",
-                  {"--points", "1", "--lengths", "2", "--methods", "enumeration,gibbs,forward_backward",
+                  {"--points", "1", "--lengths", "2", "--methods", "hdem-enumerate,hdem-gibbs,hdem-exact",
                    "--em-iterations", "1", "--trials", "2"},
                   6},
         // 4 learners x 1; Hidden Data EM's trial takes seconds, so the others wait longer.
@@ -328,7 +328,7 @@ class FlagChecks : public ::testing::Test {
 };
 
 TEST_F(FlagChecks, NamesAreAcceptedInTheIrlProgramsSpellingToo) {
-  // "time-indexed" and "sgd-approx" as `irl learn` writes them, "time_indexed" as the CSV does.
+  // "time-indexed" and "sgd-approx" as `irl learn` and the CSV spell them, "time_indexed" as older files do.
   // --max-seconds 0 starts no trial, so a sweep that accepts them exits with status 3.
   for (const std::string policy : {"time-indexed", "time_indexed"}) {
     SCOPED_TRACE(policy);
