@@ -143,6 +143,38 @@ TEST(MdpReader, NamesTheRowsOfATerminalStateThatHasTransitions) {
   ExpectError(ParseMdp(WithTerminal("2"), "mdp.json"), "mdp.json: terminal: must be an array, found 2");
 }
 
+/// The 3-state test MDP with `"positions": list` added.
+std::string WithPositions(const std::string& list) {
+  std::string text = kGood;
+  const std::size_t end = text.rfind('}');
+  return text.replace(end, 1, ", \"positions\": " + list + "}");
+}
+
+TEST(MdpReader, ReadsPositionsAndTheWriterKeepsThem) {
+  const auto result = ParseMdp(WithPositions("[[0, 0], [1.5, 0], [3, -2]]"), "mdp.json");
+  ASSERT_TRUE(result.ok()) << result.error().Message();
+  EXPECT_EQ((*result)->positions, (std::vector<double>{0.0, 0.0, 1.5, 0.0, 3.0, -2.0}));
+  const std::string text = FormatMdp((*result)->view(), (*result)->positions);
+  EXPECT_NE(text.find("\"positions\": [[0.0, 0.0], [1.5, 0.0], [3.0, -2.0]]"), std::string::npos) << text;
+  const auto again = ParseMdp(text, "again.json");
+  ASSERT_TRUE(again.ok()) << again.error().Message();
+  EXPECT_EQ((*again)->positions, (*result)->positions);
+  // Without the key there are none, and the writer writes none.
+  const auto plain = ParseMdp(kGood, "plain.json");
+  ASSERT_TRUE(plain.ok()) << plain.error().Message();
+  EXPECT_TRUE((*plain)->positions.empty());
+  EXPECT_EQ(FormatMdp((*plain)->view()).find("positions"), std::string::npos);
+}
+
+TEST(MdpReader, NamesWhatIsWrongWithPositions) {
+  ExpectError(ParseMdp(WithPositions("[[0, 0], [1, 0]]"), "mdp.json"),
+              "mdp.json: positions: has 2 entries, but the MDP has 3 states (one [x, y] each)");
+  ExpectError(ParseMdp(WithPositions("[[0, 0], [1, 0], [2]]"), "mdp.json"),
+              "mdp.json: positions[2]: must be [x, y], found an array of 1 entry");
+  ExpectError(ParseMdp(WithPositions("[[0, 0], [1, 0], [2, \"up\"]]"), "mdp.json"),
+              "mdp.json: positions[2][1]: y must be a number, found \"up\"");
+}
+
 TEST(MdpRoundTrip, WriteThenReadGivesTheSameRandomMdps) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -178,6 +210,13 @@ TEST(MdpRoundTrip, WriteFileThenReadFileGivesTheExample) {
   ASSERT_TRUE(read.ok()) << read.error().Message();
   ExpectSameMdp(example->view(), (*read)->view());
   EXPECT_EQ((*read)->view().max_successors(), 3);
+  EXPECT_TRUE((*read)->positions.empty());  // not passed to WriteMdpFile
+  ASSERT_TRUE(WriteMdpFile(path, example->view(), example->positions).ok());
+  const auto with_positions = ReadMdpFile(path);
+  ASSERT_TRUE(with_positions.ok()) << with_positions.error().Message();
+  ASSERT_EQ((*with_positions)->positions.size(), 50u);
+  EXPECT_EQ((*with_positions)->positions[2 * 4], 4.0);      // state 4, the goal: column 4
+  EXPECT_EQ((*with_positions)->positions[2 * 4 + 1], 0.0);  // of the top row
 }
 
 TEST(MdpWriter, RefusesAnInvalidMdp) {
@@ -295,7 +334,7 @@ std::vector<MalformedCase> MalformedMdps() {
        "mdp.json: missing required key \"format\" (expected \"irl-mdp/1\")"},
       {"UnknownKey", Edit("\"initial\"", "\"intial\""),
        "mdp.json: intial: unknown key (an irl-mdp/1 file has format, states, actions, discount, features, "
-       "transitions, feature_map, initial and terminal)"},
+       "transitions, feature_map, initial, terminal and positions)"},
       {"RepeatedKey", Edit("\"actions\": 2,", "\"actions\": 2, \"actions\": 2,"),
        "mdp.json: actions: key appears more than once in the same object"},
       {"MissingStates", Edit("\"states\": 3, ", ""), "mdp.json: missing required key \"states\""},

@@ -343,7 +343,7 @@ void RunExample(const ExampleOptions& options) {
   const std::string mdp_path = (dir / "mdp.json").string();
   const std::string weights_path = (dir / "weights.json").string();
   const std::string features_path = (dir / "features.json").string();
-  Check(host::WriteMdpFile(mdp_path, mdp->view()));
+  Check(host::WriteMdpFile(mdp_path, mdp->view(), mdp->positions));
   Check(host::WriteWeightsFile(weights_path, weights));
   Check(host::WriteTextFile(features_path, host::ExampleTransitionFeaturesJson()));
   const Progress progress("example", options.verbosity.quiet, 0.0);
@@ -791,7 +791,7 @@ void RunLearnTransitions(const LearnTransitionsOptions& options) {
                        "more than an MDP file holds");
       }
     }
-    Check(host::WriteMdpFile(options.out_mdp, learned->view()));
+    Check(host::WriteMdpFile(options.out_mdp, learned->view(), base->positions));
   }
 
   std::string text = "{\"probabilities\": [";

@@ -55,6 +55,11 @@ std::unique_ptr<HostMdp> MakeExampleGridworld(std::vector<double>* weights) {
   Check(mdp->SetInitial(initial));
   if (!ok) return nullptr;
   if (weights != nullptr) *weights = {1.0, -1.0, -0.1};
+  mdp->positions.reserve(2 * kStates);
+  for (int s = 0; s < kStates; ++s) {
+    mdp->positions.push_back(s % kSide);  // x: the column
+    mdp->positions.push_back(s / kSide);  // y: the row, 0 at the top
+  }
   return mdp;
 }
 

@@ -327,9 +327,10 @@ bool SumsToOne(double sum) { return std::fabs(sum - 1.0) <= kRowSumTolerance; }
 // ---- MDP -----------------------------------------------------------------------------------------
 
 constexpr std::string_view kMdpFormat = "irl-mdp/1";
-constexpr std::array<std::string_view, 9> kMdpKeys = {"format",      "states",      "actions",
-                                                      "discount",    "features",    "transitions",
-                                                      "feature_map", "initial",     "terminal"};
+constexpr std::array<std::string_view, 10> kMdpKeys = {"format",      "states",      "actions",
+                                                       "discount",    "features",    "transitions",
+                                                       "feature_map", "initial",     "terminal",
+                                                       "positions"};
 
 struct TransitionRow {
   std::int32_t state;
@@ -361,7 +362,7 @@ std::unique_ptr<HostMdp> ParseMdpOrThrow(std::string_view text, std::string_view
     if (std::find(kMdpKeys.begin(), kMdpKeys.end(), it.key()) == kMdpKeys.end()) {
       Fail(name, KeyText(it.key()),
            "unknown key (an irl-mdp/1 file has format, states, actions, discount, features, "
-           "transitions, feature_map, initial and terminal)");
+           "transitions, feature_map, initial, terminal and positions)");
     }
   }
 
@@ -557,6 +558,21 @@ std::unique_ptr<HostMdp> ParseMdpOrThrow(std::string_view text, std::string_view
     const Status status = mdp->SetInitial(initial);
     if (status != Status::kOk) Fail(name, "initial", StatusMessage(status));
   }
+  if (const auto it = root.find("positions"); it != root.end()) {
+    const Json& list = RequireArray(*it, name, "positions");
+    if (list.size() != static_cast<std::size_t>(states)) {
+      Fail(name, "positions", "has " + Entries(list.size()) + ", but the MDP has " + std::to_string(states) +
+                                  " states (one [x, y] each)");
+    }
+    mdp->positions.reserve(2 * list.size());
+    for (std::size_t s = 0; s < list.size(); ++s) {
+      const std::string path = At("positions", s);
+      const Json& xy = list[s];
+      if (!xy.is_array() || xy.size() != 2) Fail(name, path, "must be [x, y], found " + Describe(xy));
+      mdp->positions.push_back(GetNumber(xy[0], name, At(path, 0), "x"));
+      mdp->positions.push_back(GetNumber(xy[1], name, At(path, 1), "y"));
+    }
+  }
   MdpDefect defect;
   if (ValidateMdp(mdp->view(), &defect) != Status::kOk) {
     Fail(name, "", DescribeMdpDefect(mdp->view(), defect));
@@ -719,7 +735,7 @@ Result<std::unique_ptr<HostMdp>> ReadMdpFile(const std::string& path) {
   return ParseMdp(*text, path);
 }
 
-std::string FormatMdp(const MdpView& mdp) {
+std::string FormatMdp(const MdpView& mdp, std::span<const double> positions) {
   const MdpSizes& z = mdp.sizes;
   std::vector<std::string> transitions;
   std::vector<std::string> features;
@@ -747,17 +763,28 @@ std::string FormatMdp(const MdpView& mdp) {
   text += "  \"features\": " + Integer(z.features) + ",\n";
   text += "  \"transitions\": " + RowBlock(transitions) + ",\n";
   text += "  \"feature_map\": " + RowBlock(features) + ",\n";
-  text += "  \"initial\": " + NumberList(mdp.initial) + (terminal.empty() ? "\n" : ",\n");
-  if (!terminal.empty()) text += "  \"terminal\": [" + terminal + "]\n";
-  text += "}\n";
+  text += "  \"initial\": " + NumberList(mdp.initial);
+  if (!terminal.empty()) text += ",\n  \"terminal\": [" + terminal + "]";
+  if (!positions.empty()) {
+    text += ",\n  \"positions\": [";
+    for (std::size_t s = 0; 2 * s + 1 < positions.size(); ++s) {
+      text += (s ? ", [" : "[") + FormatNumber(positions[2 * s]) + ", " + FormatNumber(positions[2 * s + 1]) + "]";
+    }
+    text += "]";
+  }
+  text += "\n}\n";
   return text;
 }
 
-Result<void> WriteMdpFile(const std::string& path, const MdpView& mdp) {
+Result<void> WriteMdpFile(const std::string& path, const MdpView& mdp, std::span<const double> positions) {
   return detail::Guard<void>(path, [&] {
     MdpDefect defect;
     if (ValidateMdp(mdp, &defect) != Status::kOk) Fail(path, "", "not written: " + DescribeMdpDefect(mdp, defect));
-    const Result<void> written = WriteTextFile(path, FormatMdp(mdp));
+    if (!positions.empty() && positions.size() != 2 * static_cast<std::size_t>(mdp.num_states())) {
+      Fail(path, "positions", "not written: " + std::to_string(positions.size()) + " numbers for " +
+                                  std::to_string(mdp.num_states()) + " states (two each)");
+    }
+    const Result<void> written = WriteTextFile(path, FormatMdp(mdp, positions));
     if (!written) throw detail::InputError(written.error());
   });
 }

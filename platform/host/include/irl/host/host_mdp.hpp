@@ -32,6 +32,10 @@ class HostMdp final : public MdpStorage {
   /// The sizes the arrays were allocated for.
   [[nodiscard]] const MdpSizes& capacity() const { return capacity_; }
 
+  /// Where each state is drawn (x, y per state: 2 S numbers), or empty: the optional
+  /// `positions` of an irl-mdp/1 file, for pictures (tools/plot_mdp.py). No algorithm reads it.
+  std::vector<double> positions;
+
  private:
   MdpSizes capacity_{};
   std::vector<std::int32_t> next_;

@@ -53,16 +53,21 @@ inline constexpr std::size_t kMaxMdpEntries = 16'000'000;
 /// every row's indices in range and probability in [0, 1]; each used (state, action)'s rows
 /// summing to 1 within 1e-6; every state with an applicable action; feature values finite, no
 /// (state, action, feature) twice; `initial` (optional, default uniform) S non-negative numbers
-/// summing to 1 within 1e-6; no unknown or repeated key. Finally irl::ValidateMdp.
+/// summing to 1 within 1e-6; `positions` (optional) one [x, y] of finite numbers per state,
+/// kept in HostMdp::positions; no unknown or repeated key. Finally irl::ValidateMdp.
 [[nodiscard]] Result<std::unique_ptr<HostMdp>> ParseMdp(std::string_view text, std::string_view name);
 /// ReadTextFile + ParseMdp.
 [[nodiscard]] Result<std::unique_ptr<HostMdp>> ReadMdpFile(const std::string& path);
 
 /// MDP JSON for a valid MDP: one transition or feature row per line, probabilities and values
 /// printed so that they read back to the same doubles, every non-zero feature, and `initial`.
-[[nodiscard]] std::string FormatMdp(const MdpView& mdp);
-/// Checks the MDP with irl::ValidateMdp, then writes FormatMdp to `path`.
-[[nodiscard]] Result<void> WriteMdpFile(const std::string& path, const MdpView& mdp);
+/// With `positions` (x, y per state, as HostMdp::positions) the file gets its optional
+/// "positions" key.
+[[nodiscard]] std::string FormatMdp(const MdpView& mdp, std::span<const double> positions = {});
+/// Checks the MDP with irl::ValidateMdp (and that `positions`, if any, has 2 S numbers), then
+/// writes FormatMdp to `path`.
+[[nodiscard]] Result<void> WriteMdpFile(const std::string& path, const MdpView& mdp,
+                                        std::span<const double> positions = {});
 
 // ---- Weights ---------------------------------------------------------------------------------
 
