@@ -5,7 +5,13 @@ include_guard(GLOBAL)
 
 add_library(irl_experiments STATIC
   ${CMAKE_CURRENT_LIST_DIR}/experiment.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/trials.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/names.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/trials_random_mdp.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/trials_fugitive.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/trials_e_step.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/trials_ball_sorting.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/trials_m_step.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/trials_patrol.cpp
   ${CMAKE_CURRENT_LIST_DIR}/statistics.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sweeps.cpp)
 target_include_directories(irl_experiments PUBLIC ${CMAKE_CURRENT_LIST_DIR})
