@@ -66,31 +66,30 @@ const char* FugitiveOcclusionName(FugitiveOcclusion occlusion) {
   return "unknown";
 }
 
-const char* EStepMethodName(EStepMethod method) {
-  return host::LearnerNameOf(method).data();  // the registry's names are literals
+const char* EStepMethodName(const host::LearnerEntry* method) {
+  return method != nullptr ? method->name.data() : "unknown";  // the registry's names are literals
 }
 
-bool ParseEStepMethod(const std::string& name, EStepMethod* method) {
-  constexpr EStepMethod kValues[] = {EStepMethod::kEnumeration, EStepMethod::kForwardBackward, EStepMethod::kGibbs,
-                                     EStepMethod::kBlockedGibbs, EStepMethod::kMultiStepBlockedGibbs};
-  return ParseByName(name, kValues, EStepMethodName, method);
+bool ParseEStepMethod(const std::string& name, const host::LearnerEntry** method) {
+  const host::LearnerEntry* e = host::FindByName(host::kLearners, name);
+  if (e == nullptr || e->family != host::LearnerFamily::kHiddenDataEm) return false;
+  *method = e;
+  return true;
 }
 
-const char* MStepMethodName(MStepMethod method) {
-  switch (method) {
-    case MStepMethod::kAdaptiveExponentiatedGradient: return "aeg";
-    case MStepMethod::kSgd: return "sgd";
-    case MStepMethod::kSgdApprox: return "sgd-approx";
-    case MStepMethod::kSgdEmpirical: return "sgd-empirical";
-  }
-  return "unknown";
+const char* MStepMethodName(const host::MStepEntry* method) {
+  return method != nullptr ? method->name.data() : "unknown";
 }
 
-bool ParseMStepMethod(const std::string& name, MStepMethod* method) {
-  constexpr MStepMethod kValues[] = {MStepMethod::kAdaptiveExponentiatedGradient, MStepMethod::kSgd,
-                                     MStepMethod::kSgdApprox, MStepMethod::kSgdEmpirical};
-  return ParseByName(name, kValues, MStepMethodName, method);
+bool ParseMStepMethod(const std::string& name, const host::MStepEntry** method) {
+  const host::MStepEntry* e = host::FindByName(host::kMSteps, name);
+  if (e == nullptr || e->ceres) return false;
+  *method = e;
+  return true;
 }
+
+const host::LearnerEntry* RegistryLearner(std::string_view name) { return host::FindByName(host::kLearners, name); }
+const host::MStepEntry* RegistryMStep(std::string_view name) { return host::FindByName(host::kMSteps, name); }
 
 const char* SgdPolicyName(SgdPolicy policy) {
   return policy == SgdPolicy::kStationary ? "stationary" : "time-indexed";

@@ -185,10 +185,10 @@ bool MakeEStepSweep(const ExperimentInfo& info, const Flags& flags, Sweep* sweep
   base.max_completions = static_cast<std::uint64_t>(
       flags.Int("max-completions", static_cast<long long>(base.max_completions), 1, 1LL << 40, error));
   base.time_limit_seconds = flags.Double("time-limit", base.time_limit_seconds, 0.0, 1e6, error);
-  std::vector<EStepMethod> methods;
+  std::vector<const host::LearnerEntry*> methods;
   for (const std::string& name :
        SplitCsvLine(flags.String("methods", "hdem-enumerate,hdem-gibbs,hdem-exact"))) {
-    EStepMethod m{};
+    const host::LearnerEntry* m = nullptr;
     if (!ParseEStepMethod(name, &m)) {
       if (error->empty()) *error = "--methods: unknown E-step \"" + name + "\"";
       return false;
@@ -209,7 +209,7 @@ bool MakeEStepSweep(const ExperimentInfo& info, const Flags& flags, Sweep* sweep
                            "hidden_steps", "total_steps", "em_iterations", "gibbs_draws",   "ile",
                            "lba"};
   std::vector<std::vector<std::string>> keys;
-  for (const EStepMethod m : methods) {
+  for (const host::LearnerEntry* m : methods) {
     for (const int length : lengths) {
       for (const int p : points) keys.push_back({EStepMethodName(m), FormatInt(length), FormatInt(p)});
     }
@@ -217,7 +217,7 @@ bool MakeEStepSweep(const ExperimentInfo& info, const Flags& flags, Sweep* sweep
   sweep->trials = Interleave(keys, trials, seed);
   sweep->run = [base](const TrialKey& key) {
     EStepTimingTrial setup = base;
-    if (!ParseEStepMethod(key.point[0], &setup.method)) setup.method = EStepMethod::kForwardBackward;
+    if (!ParseEStepMethod(key.point[0], &setup.method)) setup.method = RegistryLearner("hdem-exact");
     setup.length = std::stoi(key.point[1]);
     setup.trajectories = std::stoi(key.point[2]);
     const EStepTimingOutcome o = RunEStepTimingTrial(setup, key.seed);
@@ -305,9 +305,9 @@ bool MakeMStepSweep(const ExperimentInfo& info, const Flags& flags, bool timing,
                   &base.sgd_visitation, error)) {
     return false;
   }
-  std::vector<MStepMethod> methods;
+  std::vector<const host::MStepEntry*> methods;
   for (const std::string& name : SplitCsvLine(flags.String("methods", "sgd,sgd-approx,sgd-empirical"))) {
-    MStepMethod m{};
+    const host::MStepEntry* m = nullptr;
     if (!ParseMStepMethod(name, &m)) {
       if (error->empty()) *error = "--methods: unknown M-step \"" + name + "\"";
       return false;
@@ -339,13 +339,13 @@ bool MakeMStepSweep(const ExperimentInfo& info, const Flags& flags, bool timing,
                   ";sgd_policy=" + SgdPolicyName(base.sgd_policy) +
                   ";sgd_visitation=" + SgdVisitationName(base.sgd_visitation);
   std::vector<std::vector<std::string>> keys;
-  for (const MStepMethod m : methods) {
+  for (const host::MStepEntry* m : methods) {
     for (const int p : points) keys.push_back({MStepMethodName(m), FormatInt(p)});
   }
   sweep->trials = Interleave(keys, trials, seed);
   sweep->run = [base, timing](const TrialKey& key) {
     MStepTrial setup = base;
-    if (!ParseMStepMethod(key.point[0], &setup.method)) setup.method = MStepMethod::kSgdEmpirical;
+    if (!ParseMStepMethod(key.point[0], &setup.method)) setup.method = RegistryMStep("sgd-empirical");
     (timing ? setup.length : setup.occluded_states) = std::stoi(key.point[1]);
     const MStepOutcome o = RunMStepTrial(setup, key.seed);
     std::vector<std::string> fields = {StatusField(o.status),         FormatDouble(o.metrics.ile),

@@ -20,9 +20,11 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "irl/domains/domains.hpp"
+#include "irl/host/learners.hpp"
 #include "irl/irl.hpp"
 #include "statistics.hpp"
 
@@ -200,7 +202,8 @@ struct FugitiveTrial {
 /// `max_completions` completions ((S A)^hidden steps = 48^h) fails at once (cap "size"), and the
 /// whole learning stops after `time_limit_seconds` (cap "time", checked between EM iterations).
 struct EStepTimingTrial {
-  EStepMethod method = EStepMethod::kForwardBackward;
+  /// A Hidden Data EM learner of the registry: its E-step is timed (hdem-exact by default).
+  const host::LearnerEntry* method = &host::kLearners[4];
   int trajectories = 2;
   int length = 5;
   double hide_probability = 0.25;
@@ -211,8 +214,9 @@ struct EStepTimingTrial {
 
 /// The learner registry's names: "hdem-enumerate", "hdem-exact", "hdem-gibbs", "hdem-blocked",
 /// "hdem-blocked-3".
-[[nodiscard]] const char* EStepMethodName(EStepMethod method);
-[[nodiscard]] bool ParseEStepMethod(const std::string& name, EStepMethod* method);
+[[nodiscard]] const char* EStepMethodName(const host::LearnerEntry* method);
+/// The Hidden Data EM learner called `name` ('_' read as '-'), or false.
+[[nodiscard]] bool ParseEStepMethod(const std::string& name, const host::LearnerEntry** method);
 
 struct EStepTimingOutcome {
   Status status = Status::kOk;
@@ -270,8 +274,13 @@ struct BallSortingOutcome {
 // ---------------------------------------------------------------------------------------------
 
 /// "aeg", "sgd", "sgd-approx" or "sgd-empirical", as `irl learn --m-step` spells them.
-[[nodiscard]] const char* MStepMethodName(MStepMethod method);
-[[nodiscard]] bool ParseMStepMethod(const std::string& name, MStepMethod* method);
+[[nodiscard]] const char* MStepMethodName(const host::MStepEntry* method);
+/// The registry's M-step called `name` ('_' read as '-'), or false; lbfgs-ceres is not one (the
+/// trials run the core's M-steps).
+[[nodiscard]] bool ParseMStepMethod(const std::string& name, const host::MStepEntry** method);
+/// The registry's entries the sweeps use by default.
+[[nodiscard]] const host::LearnerEntry* RegistryLearner(std::string_view name);
+[[nodiscard]] const host::MStepEntry* RegistryMStep(std::string_view name);
 
 /// A random MDP with `states` states (6 for R8, 25 for R9) and 4 actions (1 to 3 successors per
 /// state-action, discount 0.9) whose reward features are indicators, one per state-action pair
@@ -285,12 +294,12 @@ struct BallSortingOutcome {
 /// its default schedule, every max(10, length) updates for the time-indexed policy and every 10
 /// for the stationary one), from one random start.
 struct MStepTrial {
-  MStepMethod method = MStepMethod::kSgdEmpirical;
+  const host::MStepEntry* method = &host::kMSteps[5];  ///< sgd-empirical
   int states = 6;  ///< 6 or 25
   int trajectories = 10;
   int length = 10;
   int occluded_states = 0;
-  EStepMethod e_step = EStepMethod::kGibbs;
+  const host::LearnerEntry* e_step = &host::kLearners[5];  ///< hdem-gibbs
   int em_iterations = 30;          ///< at most (HiddenDataEmOptions' default)
   double weight_tolerance = 1e-4;  ///< 0: exactly em_iterations (the timing sweep R9)
   int sgd_iterations = 10000;      ///< per-step updates per M-step

@@ -52,7 +52,7 @@ EStepTimingOutcome RunEStepTimingTrial(const EStepTimingTrial& setup, std::uint6
     return fail(status);
   }
   HiddenDataEmOptions options;
-  options.e_step = setup.method;
+  setup.method->ApplyTo(options);
   options.restarts = 1;
   options.max_iterations = setup.em_iterations;
   options.weight_tolerance = 0.0;  // a fixed number of iterations
@@ -66,7 +66,7 @@ EStepTimingOutcome RunEStepTimingTrial(const EStepTimingTrial& setup, std::uint6
   status = SolveHiddenDataEm(mdp, *demonstrations, options, workspace, weights, &summary);
   const double seconds = clock.Seconds();
   outcome.em_iterations = summary.iterations;
-  if (status == Status::kCapacityExceeded && setup.method == EStepMethod::kEnumeration) {
+  if (status == Status::kCapacityExceeded && setup.method->e_step == EStepMethod::kEnumeration) {
     outcome.cap = "size";
     return fail(status);
   }
@@ -82,20 +82,15 @@ EStepTimingOutcome RunEStepTimingTrial(const EStepTimingTrial& setup, std::uint6
     EStepOutput out;
     out.stats = &workspace.stats;
     const Stopwatch e_clock;
-    switch (setup.method) {
+    switch (setup.method->e_step) {
       case EStepMethod::kEnumeration:
         status = ExpectationByEnumeration(mdp, *demonstrations, model, setup.max_completions, workspace.e_step, out);
         break;
       case EStepMethod::kForwardBackward:
         status = ExpectationByForwardBackward(mdp, *demonstrations, model, workspace.e_step, out);
         break;
-      case EStepMethod::kGibbs:
-      case EStepMethod::kBlockedGibbs:
-      case EStepMethod::kMultiStepBlockedGibbs: {
-        GibbsOptions gibbs = options.gibbs;
-        gibbs.sampler = setup.method == EStepMethod::kGibbs          ? GibbsSampler::kGibbs
-                        : setup.method == EStepMethod::kBlockedGibbs ? GibbsSampler::kBlocked
-                                                                     : GibbsSampler::kMultiStepBlocked;
+      case EStepMethod::kGibbs: {
+        const GibbsOptions& gibbs = options.gibbs;
         GibbsSummary gibbs_summary;
         status = ExpectationByGibbs(mdp, *demonstrations, model, gibbs, workspace.gibbs, out, &gibbs_summary);
         outcome.gibbs_draws = gibbs_summary.node_draws;

@@ -77,8 +77,8 @@ MStepOutcome MStepTrialOn(const MStepTrial& setup, std::uint64_t seed) {
     return fail(status);
   }
   HiddenDataEmOptions em;
-  em.e_step = setup.e_step;
-  em.m_step_method = setup.method;
+  setup.e_step->ApplyTo(em);
+  setup.method->ApplyTo(em);
   em.stochastic.iterations = setup.sgd_iterations;
   em.stochastic.policy = setup.sgd_policy;
   em.stochastic.visitation = setup.sgd_visitation;
@@ -98,12 +98,9 @@ MStepOutcome MStepTrialOn(const MStepTrial& setup, std::uint64_t seed) {
   outcome.cpu_seconds = cpu.Seconds();
   outcome.em_iterations = summary.iterations;
   if (status != Status::kOk) return fail(status);
-  if (setup.method != MStepMethod::kAdaptiveExponentiatedGradient) {
+  if (setup.method->stochastic()) {
     // One more M-step on its own, from the learned weights against the last E-step's marginals.
     StochasticMStepOptions sgd = em.stochastic;
-    sgd.variant = setup.method == MStepMethod::kSgd         ? StochasticMStep::kSgd
-                  : setup.method == MStepMethod::kSgdApprox ? StochasticMStep::kSgdApprox
-                                                            : StochasticMStep::kSgdEmpirical;
     std::vector<double> again = weights;
     const std::span<const double> marginals =
         std::span<const double>(workspace.step_marginals).first(mdp.sizes.rows() * static_cast<std::size_t>(length));

@@ -45,18 +45,18 @@ namespace {
 /// Hidden Data EM as `irl learn --algorithm hdem-exact|hdem-gibbs` runs it: HiddenDataEmOptions'
 /// defaults but for the E-step, the restarts, the L2 weight, the candidates and the seeds.
 /// Sets the learned weights, the EM iterations over all restarts and the kept restart's entropy.
-Status LearnHiddenDataEmWithL2(const MdpView& mdp, const TrajectoryStorage& set, EStepMethod e_step, int restarts,
+Status LearnHiddenDataEmWithL2(const MdpView& mdp, const TrajectoryStorage& set, const host::LearnerEntry& e_step, int restarts,
                                double l2, std::span<const std::uint8_t> candidates, int max_length,
                                std::uint64_t seed, std::uint64_t gibbs_seed, std::vector<double>* weights,
                                int* iterations, double* entropy) {
   HiddenDataEmOptions options;
-  options.e_step = e_step;
+  e_step.ApplyTo(options);
   options.restarts = restarts;
   options.m_step.l2 = l2;
   options.hidden_candidates = candidates;
   options.seed = seed;
   options.gibbs.seed = gibbs_seed;
-  const bool sampled = e_step != EStepMethod::kEnumeration && e_step != EStepMethod::kForwardBackward;
+  const bool sampled = e_step.sampled();
   const std::int32_t chain_steps = sampled ? set.total_steps() : 0;
   const int block = sampled ? options.gibbs.block_length : 0;
   Memory memory(HiddenDataEmWorkspace::Bytes(mdp.sizes, max_length, chain_steps, block));
@@ -143,7 +143,7 @@ L2Outcome RunL2Trial(const L2Trial& setup, std::uint64_t seed) {
       bound = HiddenDataEmOptions{}.m_step.optimizer.max_magnitude;
       status = LearnHiddenDataEmWithL2(
           mdp, *demonstrations,
-          setup.method == L2Method::kHdemExact ? EStepMethod::kForwardBackward : EStepMethod::kGibbs,
+          *RegistryLearner(setup.method == L2Method::kHdemExact ? "hdem-exact" : "hdem-gibbs"),
           setup.restarts, setup.l2, hidden, length, SeedStream(seed, 4), SeedStream(seed, 5), &outcome.weights,
           &outcome.iterations, &outcome.entropy);
       break;
@@ -161,7 +161,7 @@ L2Outcome RunL2Trial(const L2Trial& setup, std::uint64_t seed) {
     std::vector<double> second;
     int iterations = 0;
     double entropy = 0.0;
-    status = LearnHiddenDataEmWithL2(mdp, *demonstrations, EStepMethod::kForwardBackward, setup.restarts, setup.l2,
+    status = LearnHiddenDataEmWithL2(mdp, *demonstrations, *RegistryLearner("hdem-exact"), setup.restarts, setup.l2,
                                      hidden, length, SeedStream(seed, 6), SeedStream(seed, 5), &second, &iterations,
                                      &entropy);
     std::vector<std::int32_t> first_policy;

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   irl::HiddenDataEmWorkspace workspace;
   if (workspace.Create(memory.arena(), mdp.sizes, horizon) != irl::Status::kOk) return 1;
 
-  irl::HiddenDataEmOptions options;  // E-step kForwardBackward, M-step adaptive exponentiated gradient
+  irl::HiddenDataEmOptions options;  // E-step kForwardBackward, M-step the full dual by L-BFGS
   options.restarts = 5;
   std::vector<double> weights(static_cast<std::size_t>(mdp.num_features()));
   irl::HiddenDataEmSummary summary;

@@ -349,12 +349,12 @@ void RunHiddenDataEm() {
     Check(SolveHiddenDataEm(mdp, g_trajectories, options, em, g_theta, nullptr) == Status::kOk,
           "SolveHiddenDataEm (forward-backward, either policy form)");
   }
-  for (const EStepMethod method : {EStepMethod::kForwardBackward, EStepMethod::kGibbs, EStepMethod::kBlockedGibbs,
-                                   EStepMethod::kMultiStepBlockedGibbs}) {
+  for (const GibbsSampler sampler : {GibbsSampler::kGibbs, GibbsSampler::kBlocked, GibbsSampler::kMultiStepBlocked}) {
     for (const GibbsStart start : {GibbsStart::kForward, GibbsStart::kExactDraw}) {
       HiddenDataEmOptions options = EmOptions();
       options.m_step.method = MaxEntOptimizer::kAdaptiveExponentiatedGradient;
-      options.e_step = method;
+      options.e_step = EStepMethod::kGibbs;
+      options.gibbs.sampler = sampler;
       options.restarts = 2;
       options.gibbs.max_samples = 30;
       options.gibbs.max_chains = 2;
@@ -418,11 +418,12 @@ void RunStochasticMSteps() {
   const MdpView mdp = g_mdp.view();
   HiddenDataEmWorkspace em;
   Check(em.Create(*solved.arena, kSizes, kLength, kTrajectories * kLength, 1) == Status::kOk, "HiddenDataEmWorkspace");
-  for (const MStepMethod m_step : {MStepMethod::kSgd, MStepMethod::kSgdApprox, MStepMethod::kSgdEmpirical}) {
+  for (const StochasticMStep variant : {StochasticMStep::kSgd, StochasticMStep::kSgdApprox, StochasticMStep::kSgdEmpirical}) {
     for (const SgdPolicy policy : {SgdPolicy::kTimeIndexed, SgdPolicy::kStationary}) {
       for (const SgdVisitation visitation : {SgdVisitation::kRecursive, SgdVisitation::kCarried}) {
         HiddenDataEmOptions options = EmOptions();
-        options.m_step_method = m_step;
+        options.m_step_method = MStepMethod::kStochastic;
+        options.stochastic.variant = variant;
         options.stochastic.iterations = 50;
         options.stochastic.policy = policy;
         options.stochastic.visitation = visitation;

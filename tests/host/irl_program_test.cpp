@@ -476,6 +476,9 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
        "irl: --m-step: irl-star does not use it; it applies to maxent, maxent-drop and the hdem algorithms"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step lbfgs",
        "irl: --m-step: irl-star does not use it; it applies to maxent, maxent-drop and the hdem algorithms"},
+      {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --policy stationary --m-step sgd "
+       "--sgd-policy time-indexed",
+       "irl: --sgd-policy time-indexed: with --policy stationary the sgd M-steps follow the stationary policy"},
       // Settings a learner does not read are refused, not ignored.
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm maxent --restarts 3",
        "irl: --restarts: maxent does not use it; it applies to the hdem algorithms"},

@@ -217,7 +217,8 @@ TEST(HiddenDataEm, SampledAndExactEStepsLearnTheSameBehaviourUnderOcclusion) {
       HiddenDataEmWorkspace w;
       ASSERT_EQ(w.Create(buffer.arena, mdp.sizes, 10, demos->total_steps(), 3), Status::kOk);
       HiddenDataEmOptions options;
-      options.e_step = method == 0 ? EStepMethod::kForwardBackward : EStepMethod::kBlockedGibbs;
+      options.e_step = method == 0 ? EStepMethod::kForwardBackward : EStepMethod::kGibbs;
+      options.gibbs.sampler = GibbsSampler::kBlocked;
       options.hidden_candidates = hidden;
       options.max_iterations = 15;
       options.gibbs.max_chains = 20;
@@ -284,6 +285,51 @@ struct ObservedIterations {
     self->change.push_back(change);
   }
 };
+
+// Each setting has one source: Hidden Data EM refuses one that another field already gives
+// (the run's deadline, the prior m_step.l2, the model's stationary form) instead of overwriting it.
+TEST(HiddenDataEm, RefusesASettingGivenTwice) {
+  auto p = testing::MakeRandomProblem(41);
+  const MdpView mdp = p.mdp();
+  auto demos = testing::SampleExpert(p, 4, 6, 61);
+  std::vector<std::uint8_t> hidden(6, 0);
+  hidden[1] = 1;
+  ASSERT_EQ(OccludeStates(hidden, *demos), Status::kOk);
+  ArenaBuffer buffer(HiddenDataEmWorkspace::Bytes(mdp.sizes, 6, demos->total_steps(), 3));
+  HiddenDataEmWorkspace w;
+  ASSERT_EQ(w.Create(buffer.arena, mdp.sizes, 6, demos->total_steps(), 3), Status::kOk);
+  std::vector<double> theta(static_cast<std::size_t>(mdp.num_features()));
+  const Clock clock{[](const void*) -> std::uint64_t { return 0; }, nullptr};  // time stands still
+  const auto solve = [&](const HiddenDataEmOptions& options) {
+    return SolveHiddenDataEm(mdp, *demos, options, w, theta, nullptr);
+  };
+  HiddenDataEmOptions base;
+  base.max_iterations = 2;
+  base.m_step_method = MStepMethod::kStochastic;
+  base.stochastic.iterations = 20;
+  ASSERT_EQ(solve(base), Status::kOk);
+  HiddenDataEmOptions l2 = base;
+  l2.stochastic.l2 = 0.1;  // the prior is m_step.l2
+  EXPECT_EQ(solve(l2), Status::kInvalidOptions);
+  HiddenDataEmOptions form = base;
+  form.m_step.policy = MaxEntPolicy::kStationary;  // the SGD policy must then be stationary too
+  EXPECT_EQ(solve(form), Status::kInvalidOptions);
+  form.stochastic.policy = SgdPolicy::kStationary;
+  EXPECT_EQ(solve(form), Status::kOk);
+  for (int which = 0; which < 4; ++which) {
+    SCOPED_TRACE(::testing::Message() << "deadline " << which);
+    HiddenDataEmOptions twice = base;
+    const Deadline later = Deadline::AfterSeconds(clock, 100.0);
+    if (which == 0) twice.gibbs.deadline = later;
+    if (which == 1) twice.stochastic.deadline = later;
+    if (which == 2) twice.m_step.optimizer.deadline = later;
+    if (which == 3) twice.m_step.lbfgs.deadline = later;
+    EXPECT_EQ(solve(twice), Status::kInvalidOptions);
+  }
+  HiddenDataEmOptions run = base;
+  run.deadline = Deadline::AfterSeconds(clock, 100.0);  // the run's own is where a deadline goes
+  EXPECT_EQ(solve(run), Status::kOk);
+}
 
 TEST(HiddenDataEm, SummarySaysHowTheKeptRestartEnded) {
   auto p = testing::MakeRandomProblem(41);

@@ -264,11 +264,11 @@ struct EStepPoint {
   std::vector<EStepTimingOutcome> outcomes;  ///< one per seed, capped ones included
 };
 
-EStepPoint EStepRuns(EStepMethod method, int length, int trajectories, int trials) {
+EStepPoint EStepRuns(const char* method, int length, int trajectories, int trials) {
   EStepPoint p;
   for (int t = 0; t < trials; ++t) {
     EStepTimingTrial setup;
-    setup.method = method;
+    setup.method = RegistryLearner(method);
     setup.length = length;
     setup.trajectories = trajectories;
     setup.em_iterations = 1;
@@ -280,10 +280,10 @@ EStepPoint EStepRuns(EStepMethod method, int length, int trajectories, int trial
 
 TEST(R6ExactAgainstSampledEStep, EnumerationWorkAndTimeGrowFarFasterThanGibbs) {
   constexpr int kTrials = 8;
-  const EStepPoint enum_small = EStepRuns(EStepMethod::kEnumeration, 5, 2, kTrials);
-  const EStepPoint enum_large = EStepRuns(EStepMethod::kEnumeration, 6, 10, kTrials);
-  const EStepPoint gibbs_small = EStepRuns(EStepMethod::kGibbs, 5, 2, kTrials);
-  const EStepPoint gibbs_large = EStepRuns(EStepMethod::kGibbs, 6, 10, kTrials);
+  const EStepPoint enum_small = EStepRuns("hdem-enumerate", 5, 2, kTrials);
+  const EStepPoint enum_large = EStepRuns("hdem-enumerate", 6, 10, kTrials);
+  const EStepPoint gibbs_small = EStepRuns("hdem-gibbs", 5, 2, kTrials);
+  const EStepPoint gibbs_large = EStepRuns("hdem-gibbs", 6, 10, kTrials);
   // Work, which is exactly reproducible: completions enumerated per E-step (48^h summed over
   // trajectories) against the Gibbs chain's draws, averaged over the same seeds.
   std::vector<double> completions_small, completions_large, draws_small, draws_large;
@@ -383,7 +383,8 @@ TEST(R7BallSorting, HiddenDataEmDamagesNoBallAndMatchesTheOcclusionFreeControl) 
 // R8 (Fig. 7.13) and R9 (Fig. 7.14): the stochastic-gradient M-steps of Hidden Data EM
 // ---------------------------------------------------------------------------------------------
 
-constexpr MStepMethod kStochasticMSteps[3] = {MStepMethod::kSgd, MStepMethod::kSgdApprox, MStepMethod::kSgdEmpirical};
+const host::MStepEntry* const kStochasticMSteps[3] = {RegistryMStep("sgd"), RegistryMStep("sgd-approx"),
+                                                     RegistryMStep("sgd-empirical")};
 
 struct MStepPoint {
   std::vector<MStepOutcome> outcomes;  ///< one per seed

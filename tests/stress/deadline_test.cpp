@@ -465,6 +465,7 @@ TEST_F(DeadlineHiddenDataEm, ARestartCutInsideAnEStepDoesNotDisplaceACompleteOne
   auto options_for = [](int restarts) {
     HiddenDataEmOptions options = FixedWorkEm();
     options.e_step = EStepMethod::kGibbs;
+    options.gibbs.sampler = GibbsSampler::kGibbs;
     options.gibbs.tolerance = 0.0;
     options.gibbs.max_samples = 5;
     options.gibbs.steady_samples = 5;
@@ -503,7 +504,9 @@ TEST_F(DeadlineHiddenDataEm, SampledEStepsAndStochasticMStepsStopWithinOneReadin
       TickClock clock;
       HiddenDataEmOptions options;
       options.e_step = e;
-      options.m_step_method = e == EStepMethod::kGibbs ? MStepMethod::kAdaptiveExponentiatedGradient : MStepMethod::kSgd;
+      options.gibbs.sampler = GibbsSampler::kGibbs;
+      options.m_step_method = e == EStepMethod::kGibbs ? MStepMethod::kFullDual : MStepMethod::kStochastic;
+      options.stochastic.variant = StochasticMStep::kSgd;
       options.weight_tolerance = 0.0;
       options.max_iterations = 50;
       options.stochastic.iterations = 30;

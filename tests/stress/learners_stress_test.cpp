@@ -346,17 +346,25 @@ TEST_P(StressedLearners, HiddenDataEmOverFullyHiddenDataStaysFiniteWithEveryEAnd
   HideEverything(*demos);
   struct Variant {
     EStepMethod e;
+    GibbsSampler sampler;
     MStepMethod m;
+    StochasticMStep variant;
   };
-  for (const Variant v : {Variant{EStepMethod::kForwardBackward, MStepMethod::kAdaptiveExponentiatedGradient},
-                          Variant{EStepMethod::kBlockedGibbs, MStepMethod::kAdaptiveExponentiatedGradient},
-                          Variant{EStepMethod::kForwardBackward, MStepMethod::kSgd},
-                          Variant{EStepMethod::kGibbs, MStepMethod::kSgdApprox},
-                          Variant{EStepMethod::kMultiStepBlockedGibbs, MStepMethod::kSgdEmpirical}}) {
-    SCOPED_TRACE(::testing::Message() << "E-step " << static_cast<int>(v.e) << " M-step " << static_cast<int>(v.m));
+  for (const Variant v :
+       {Variant{EStepMethod::kForwardBackward, GibbsSampler::kGibbs, MStepMethod::kFullDual, StochasticMStep::kSgd},
+        Variant{EStepMethod::kGibbs, GibbsSampler::kBlocked, MStepMethod::kFullDual, StochasticMStep::kSgd},
+        Variant{EStepMethod::kForwardBackward, GibbsSampler::kGibbs, MStepMethod::kStochastic, StochasticMStep::kSgd},
+        Variant{EStepMethod::kGibbs, GibbsSampler::kGibbs, MStepMethod::kStochastic, StochasticMStep::kSgdApprox},
+        Variant{EStepMethod::kGibbs, GibbsSampler::kMultiStepBlocked, MStepMethod::kStochastic,
+                StochasticMStep::kSgdEmpirical}}) {
+    SCOPED_TRACE(::testing::Message() << "E-step " << static_cast<int>(v.e) << " sampler " << static_cast<int>(v.sampler)
+                                      << " M-step " << static_cast<int>(v.m) << " variant "
+                                      << static_cast<int>(v.variant));
     HiddenDataEmOptions options;
     options.e_step = v.e;
+    options.gibbs.sampler = v.sampler;
     options.m_step_method = v.m;
+    options.stochastic.variant = v.variant;
     options.initial_weight_range = kHugeWeight;
     options.max_iterations = 2;
     options.restarts = 2;

@@ -453,7 +453,6 @@ void RunLearn(const LearnOptions& options) {
   // lbfgs is the core's L-BFGS (the one firmware runs), lbfgs-ceres the host layer's on Ceres.
   const bool lbfgs = m_step_entry->ceres;
   const bool core_lbfgs = !lbfgs && m_step_entry->optimizer == MaxEntOptimizer::kLbfgs;
-  const MStepMethod m_step = m_step_entry->method;
   if (maxent && !m_step_entry->for_maxent) {
     throw BadInput("--m-step " + options.m_step + ": " + options.algorithm +
                    " minimises the MaxEnt dual with lbfgs, lbfgs-ceres or aeg; the sgd M-steps are for the hdem "
@@ -481,6 +480,14 @@ void RunLearn(const LearnOptions& options) {
   if (options.algorithm == "irl-star" && options.policy_given && form != MaxEntPolicy::kStationary) {
     throw BadInput("--policy time-indexed: irl-star's policy is the stationary optimal one of its weights");
   }
+  // The stationary model has one policy, which the sgd M-steps then follow too.
+  if (form == MaxEntPolicy::kStationary && stochastic) {
+    if (options.sgd_policy_given && sgd_policy != SgdPolicy::kStationary) {
+      throw BadInput("--sgd-policy " + options.sgd_policy + ": with --policy stationary the sgd M-steps follow the "
+                     "stationary policy");
+    }
+    sgd_policy = SgdPolicy::kStationary;
+  }
   if (!(options.max_seconds >= 0.0)) throw BadInput("--max-seconds: must be 0 (no limit) or positive");
   if (options.restarts < 1) throw BadInput("--restarts: " + std::to_string(options.restarts) + " must be at least 1");
   if (!(options.l2 >= 0.0 && std::isfinite(options.l2))) throw BadInput("--l2: must be 0 or a positive number");
@@ -507,7 +514,7 @@ void RunLearn(const LearnOptions& options) {
     candidates.resize(static_cast<std::size_t>(mdp.num_states()), 0);
     candidates[static_cast<std::size_t>(s)] = 1;
   }
-  if (m_step == MStepMethod::kSgdEmpirical) {
+  if (stochastic && m_step_entry->variant == StochasticMStep::kSgdEmpirical) {
     // SGD-Empirical compares action choices at the E-step's own states, so a feature that does
     // not depend on the action (section 6.3.2: "state-only features") gets no gradient.
     int state_only = 0;
@@ -604,13 +611,12 @@ void RunLearn(const LearnOptions& options) {
     em.gibbs.seed = options.seed;
     em.deadline = deadline;
     em.hidden_candidates = candidates;
-    em.m_step_method = m_step;
+    m_step_entry->ApplyTo(em);
+    learner->ApplyTo(em);
     em.m_step.l2 = options.l2;
     em.m_step.method = optimizer;
     em.m_step.policy = form;
     em.stochastic.policy = sgd_policy;
-    em.e_step = learner->e_step;
-    if (learner->block_length > 0) em.gibbs.block_length = learner->block_length;
     const bool sampled = learner->sampled();
     const std::int32_t chain_steps = sampled ? set.total_steps() : 0;
     const int block = sampled ? em.gibbs.block_length : 0;
@@ -623,7 +629,7 @@ void RunLearn(const LearnOptions& options) {
     // Each EM iteration is reported. With complete data and the built-in aeg M-step, EM solves
     // MaxEnt once and has no iterations: that case reports through the deadline's clock alone.
     EmReporter reporter{&progress, em.restarts};
-    const bool iterates = HasHiddenSteps(set) || lbfgs || m_step != MStepMethod::kAdaptiveExponentiatedGradient;
+    const bool iterates = HasHiddenSteps(set) || lbfgs || stochastic;
     if (!progress.quiet()) {
       em.observer = EmIterationObserver{&EmReporter::Notify, &reporter};
       if (iterates) progress.SetHeartbeatFactor(3);
@@ -641,9 +647,9 @@ void RunLearn(const LearnOptions& options) {
     learned.termination = summary.termination;
     learned.iterations = summary.iterations;
     learned.weights_at_cap = summary.weights_at_cap;
-    learned.cap = m_step != MStepMethod::kAdaptiveExponentiatedGradient ? em.stochastic.max_magnitude
-                  : core_lbfgs                                          ? em.m_step.lbfgs.max_magnitude
-                                                                        : em.m_step.optimizer.max_magnitude;
+    learned.cap = stochastic   ? em.stochastic.max_magnitude
+                  : core_lbfgs ? em.m_step.lbfgs.max_magnitude
+                               : em.m_step.optimizer.max_magnitude;
     learned.entropy = summary.best_entropy;
     if (!sampled) learned.log_likelihood = summary.log_likelihood;
   }

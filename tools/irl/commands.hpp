@@ -77,6 +77,7 @@ struct LearnOptions {
   std::string policy = "time-indexed";  ///< the learner's model: time-indexed or stationary
   bool policy_given = false;            ///< --policy was on the command line
   std::string sgd_policy = "time-indexed";  ///< the sgd M-steps' policy: time-indexed or stationary
+  bool sgd_policy_given = false;            ///< --sgd-policy was on the command line
   std::uint64_t seed = 1;
   double max_seconds = 0.0;       ///< 0: no limit
   int restarts = 1;

@@ -261,6 +261,7 @@ int Run(int argc, char** argv) {
     learn.m_step_given = learn_cmd->count("--m-step") + learn_cmd->count("--mstep") > 0;
     learn.policy_given = learn_cmd->count("--policy") > 0;
     learn.restarts_given = learn_cmd->count("--restarts") > 0;
+    learn.sgd_policy_given = learn_cmd->count("--sgd-policy") > 0;
     learn.seed_given = learn_cmd->count("--seed") > 0;
     learn.hidden_states_given = learn_cmd->count("--hidden-states") > 0;
     irl::tools::RunLearn(learn);

@@ -29,17 +29,13 @@ namespace irl {
 enum class EStepMethod : std::uint8_t {
   kEnumeration,      ///< every completion listed (exponential; small problems only)
   kForwardBackward,  ///< exact, O(L S A K) per trajectory
-  kGibbs,            ///< sampled, one node at a time
-  kBlockedGibbs,     ///< sampled, a step's state and action together
-  kMultiStepBlockedGibbs,  ///< sampled, gibbs.block_length steps together
+  kGibbs,            ///< sampled; gibbs.sampler chooses single-site, blocked or multi-step blocked
 };
 
 /// How the M-step solves the MaxEnt program against the E-step's expectation.
 enum class MStepMethod : std::uint8_t {
-  kAdaptiveExponentiatedGradient,  ///< full dual gradient, Eq. 2.23 (the default)
-  kSgd,                            ///< per-step gradient with the learner's visitation, Eq. 6.15
-  kSgdApprox,                      ///< one-step projection of the E-step's states, Eq. 6.16
-  kSgdEmpirical,                   ///< the E-step's own state distribution, section 6.3.2
+  kFullDual,    ///< SolveMaxEnt on the whole dual with `m_step` (its optimiser: L-BFGS or AEG)
+  kStochastic,  ///< SolveStochasticMStep; stochastic.variant chooses SGD, SGD-Approx or SGD-Empirical
 };
 
 /// A caller-supplied M-step, for solvers that cannot live in the core (the host layer's L-BFGS
@@ -83,10 +79,13 @@ struct HiddenDataEmOptions {
   /// Optional mask of the states where a hidden agent can be: S entries for all trajectories,
   /// or N * S, one mask per trajectory (EStepModel::hidden_candidates).
   std::span<const std::uint8_t> hidden_candidates{};
-  MStepMethod m_step_method = MStepMethod::kAdaptiveExponentiatedGradient;
+  MStepMethod m_step_method = MStepMethod::kFullDual;
+  /// The MaxEnt program of the M-step: its prior (`l2`), its policy form and, for kFullDual, its
+  /// optimiser. Its optimisers' deadlines must be left unset: `deadline` below is the run's.
   MaxEntOptions m_step{};
-  /// For the SGD M-steps: `variant` is set from m_step_method, `l2` from m_step.l2 (per step),
-  /// and `policy` is kStationary when m_step.policy is.
+  /// For kStochastic: which SGD (`variant`), its step size, updates, refresh and policy. The
+  /// prior is m_step.l2 (per step, L2PerStep), so `stochastic.l2` must stay 0; with a stationary
+  /// m_step.policy, `stochastic.policy` must be kStationary too; its deadline must be unset.
   StochasticMStepOptions stochastic{};
   /// When enabled, called for every M-step instead of the one `m_step_method` names (which is
   /// then ignored); unset by default, leaving the built-in M-steps.
@@ -96,15 +95,27 @@ struct HiddenDataEmOptions {
   /// fixed point is MaxEnt IRL's solution: true solves that program once instead of iterating.
   /// false runs the EM iterations anyway (to hold the two paths against each other).
   bool complete_data_shortcut = true;
-  /// Sampled E-steps; `gibbs.sampler` is set from `e_step`, and each E-step reseeds the chain
-  /// from `gibbs.seed` plus the iteration number.
+  /// For kGibbs: the sampler and its chains. Each E-step runs them from `gibbs.seed` plus the EM
+  /// iteration number; `gibbs.deadline` must be unset (the run's `deadline` applies).
   GibbsOptions gibbs{};
+  /// The whole run's: every E-step and M-step stops at it.
   Deadline deadline{};
 
   HiddenDataEmOptions() { m_step.optimizer.max_iterations = 100; }
 
+  /// kInvalidOptions for a bad value, and for a setting given twice: a deadline inside the
+  /// embedded options, a nonzero stochastic.l2, or a time-indexed SGD policy in the stationary
+  /// form (each has its one source above).
   [[nodiscard]] Status Validate() const {
     if (restarts < 1 || max_iterations < 1 || !(weight_tolerance >= 0.0) || !(initial_weight_range >= 0.0)) {
+      return Status::kInvalidOptions;
+    }
+    if (m_step.optimizer.deadline.watched() || m_step.lbfgs.deadline.watched() || stochastic.deadline.watched() ||
+        gibbs.deadline.watched() || stochastic.l2 != 0.0) {
+      return Status::kInvalidOptions;
+    }
+    if (m_step.policy == MaxEntPolicy::kStationary && stochastic.policy != SgdPolicy::kStationary &&
+        m_step_method == MStepMethod::kStochastic) {
       return Status::kInvalidOptions;
     }
     IRL_RETURN_IF_ERROR(stochastic.Validate());
@@ -212,7 +223,7 @@ struct HiddenDataEmSummary {
   };
   // Weights at the M-step's magnitude bound (HiddenDataEmSummary::weights_at_cap).
   auto count_at_cap = [&](std::span<const double> x) {
-    const double cap = options.m_step_method == MStepMethod::kAdaptiveExponentiatedGradient
+    const double cap = options.m_step_method == MStepMethod::kFullDual
                            ? (m_step.method == MaxEntOptimizer::kLbfgs ? m_step.lbfgs.max_magnitude
                                                                        : m_step.optimizer.max_magnitude)
                            : options.stochastic.max_magnitude;
@@ -225,7 +236,7 @@ struct HiddenDataEmSummary {
   // M-step one solve from zero weights is exactly MaxEnt IRL (section 4.3: Eq. 4.4 reduces to
   // Eq. 2.13 when Z is empty).
   if (options.complete_data_shortcut && !HasHiddenSteps(set) &&
-      options.m_step_method == MStepMethod::kAdaptiveExponentiatedGradient && !options.m_step_hook.enabled()) {
+      options.m_step_method == MStepMethod::kFullDual && !options.m_step_hook.enabled()) {
     IRL_RETURN_IF_ERROR(ComputeDemonstrationStatistics(mdp, set, HiddenSteps::kRequireComplete, discount, w.stats));
     for (std::size_t f = 0; f < features; ++f) weights[f] = 0.0;
     OptimizerSummary m_summary;
@@ -253,13 +264,8 @@ struct HiddenDataEmSummary {
         return ExpectationByEnumeration(mdp, set, model, options.max_completions, w.e_step, *out);
       case EStepMethod::kForwardBackward:
         return ExpectationByForwardBackward(mdp, set, model, w.e_step, *out);
-      case EStepMethod::kGibbs:
-      case EStepMethod::kBlockedGibbs:
-      case EStepMethod::kMultiStepBlockedGibbs: {
-        GibbsOptions gibbs = options.gibbs;
-        gibbs.sampler = options.e_step == EStepMethod::kGibbs          ? GibbsSampler::kGibbs
-                        : options.e_step == EStepMethod::kBlockedGibbs ? GibbsSampler::kBlocked
-                                                                       : GibbsSampler::kMultiStepBlocked;
+      case EStepMethod::kGibbs: {
+        GibbsOptions gibbs = options.gibbs;  // the chains of this iteration: their seed, the run's deadline
         gibbs.seed = options.gibbs.seed + static_cast<std::uint64_t>(sum.iterations);
         gibbs.deadline = options.deadline;
         GibbsSummary gibbs_summary;
@@ -290,7 +296,7 @@ struct HiddenDataEmSummary {
       }
       EStepOutput out;
       const bool custom = options.m_step_hook.enabled();
-      const bool stochastic = !custom && options.m_step_method != MStepMethod::kAdaptiveExponentiatedGradient;
+      const bool stochastic = !custom && options.m_step_method == MStepMethod::kStochastic;
       // A sampled E-step or an M-step that the deadline cuts short ends the run: the iteration
       // is incomplete, and a cut M-step's small move must not read as convergence.
       bool cut = false;
@@ -310,13 +316,9 @@ struct HiddenDataEmSummary {
         // The next E-step reads the policy of the M-step's weights; the hook need not leave it.
         IRL_RETURN_IF_ERROR(refresh_policy(w.current));
       } else if (stochastic) {
-        StochasticMStepOptions sgd = options.stochastic;
-        sgd.variant = options.m_step_method == MStepMethod::kSgd         ? StochasticMStep::kSgd
-                      : options.m_step_method == MStepMethod::kSgdApprox ? StochasticMStep::kSgdApprox
-                                                                         : StochasticMStep::kSgdEmpirical;
+        StochasticMStepOptions sgd = options.stochastic;  // with the run's deadline and prior
         sgd.deadline = options.deadline;
         sgd.l2 = L2PerStep(w.stats, m_step.l2);
-        if (stationary) sgd.policy = SgdPolicy::kStationary;  // slice 0 is what the E-step reads
         OptimizerSummary m_summary;
         IRL_RETURN_IF_ERROR(SolveStochasticMStep(mdp, out.step_marginals, w.stats.entries(), horizon, sgd,
                                                  w.maxent, w.stochastic, w.current, &m_summary));

@@ -32,13 +32,18 @@ struct LearnerEntry {
   LearnerFamily family;
   HiddenSteps hidden_steps;  ///< kMaxEnt: refuse (maxent) or drop (maxent-drop) hidden steps
   EStepMethod e_step;        ///< kHiddenDataEm only
-  int block_length;          ///< kMultiStepBlockedGibbs: steps per block; else 0
+  GibbsSampler sampler;      ///< e_step kGibbs: which sampler
+  int block_length;          ///< sampler kMultiStepBlocked: steps per block; else 0
   std::string_view summary;
 
   [[nodiscard]] constexpr bool sampled() const {
-    return family == LearnerFamily::kHiddenDataEm &&
-           (e_step == EStepMethod::kGibbs || e_step == EStepMethod::kBlockedGibbs ||
-            e_step == EStepMethod::kMultiStepBlockedGibbs);
+    return family == LearnerFamily::kHiddenDataEm && e_step == EStepMethod::kGibbs;
+  }
+  /// The E-step's settings of `options`: e_step, and for a sampled one its sampler and block.
+  constexpr void ApplyTo(HiddenDataEmOptions& options) const {
+    options.e_step = e_step;
+    options.gibbs.sampler = sampler;
+    if (block_length > 0) options.gibbs.block_length = block_length;
   }
   /// Settings that only some learners read; a program refuses them for the others.
   [[nodiscard]] constexpr bool takes_m_step() const { return family != LearnerFamily::kIrlStar; }
@@ -50,48 +55,55 @@ struct LearnerEntry {
 };
 
 inline constexpr LearnerEntry kLearners[] = {
-    {"maxent", LearnerFamily::kMaxEnt, HiddenSteps::kRequireComplete, EStepMethod::kForwardBackward, 0,
-     "MaxEnt IRL (section 2.5); every step must be observed"},
-    {"maxent-drop", LearnerFamily::kMaxEnt, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward, 0,
-     "MaxEnt IRL on the observed steps, hidden ones left out"},
-    {"irl-star", LearnerFamily::kIrlStar, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward, 0,
-     "IRL*: feature counts matched on the observed states only (section 4.2)"},
-    {"hdem-enumerate", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kEnumeration, 0,
-     "Hidden Data EM, E-step by listing every completion (exponential; tiny problems)"},
-    {"hdem-exact", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward, 0,
-     "Hidden Data EM, exact forward-backward E-step"},
-    {"hdem-gibbs", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kGibbs, 0,
-     "Hidden Data EM, Gibbs E-step (one hidden node at a time)"},
-    {"hdem-blocked", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kBlockedGibbs, 0,
-     "Hidden Data EM, blocked Gibbs E-step (a step's state and action together)"},
-    {"hdem-blocked-3", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kMultiStepBlockedGibbs,
-     3, "Hidden Data EM, blocked Gibbs E-step over three steps at a time"},
+    {"maxent", LearnerFamily::kMaxEnt, HiddenSteps::kRequireComplete, EStepMethod::kForwardBackward,
+     GibbsSampler::kGibbs, 0, "MaxEnt IRL (section 2.5); every step must be observed"},
+    {"maxent-drop", LearnerFamily::kMaxEnt, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward,
+     GibbsSampler::kGibbs, 0, "MaxEnt IRL on the observed steps, hidden ones left out"},
+    {"irl-star", LearnerFamily::kIrlStar, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward,
+     GibbsSampler::kGibbs, 0, "IRL*: feature counts matched on the observed states only (section 4.2)"},
+    {"hdem-enumerate", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kEnumeration,
+     GibbsSampler::kGibbs, 0, "Hidden Data EM, E-step by listing every completion (exponential; tiny problems)"},
+    {"hdem-exact", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kForwardBackward,
+     GibbsSampler::kGibbs, 0, "Hidden Data EM, exact forward-backward E-step"},
+    {"hdem-gibbs", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kGibbs, GibbsSampler::kGibbs,
+     0, "Hidden Data EM, Gibbs E-step (one hidden node at a time)"},
+    {"hdem-blocked", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kGibbs,
+     GibbsSampler::kBlocked, 0, "Hidden Data EM, blocked Gibbs E-step (a step's state and action together)"},
+    {"hdem-blocked-3", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kGibbs,
+     GibbsSampler::kMultiStepBlocked, 3, "Hidden Data EM, blocked Gibbs E-step over three steps at a time"},
 };
 
 /// One M-step (for kMaxEnt: the optimiser of the dual).
 struct MStepEntry {
   std::string_view name;
   MStepMethod method;          ///< HiddenDataEmOptions::m_step_method
-  MaxEntOptimizer optimizer;   ///< for the full-dual M-steps
+  MaxEntOptimizer optimizer;   ///< kFullDual: the optimiser of the dual
+  StochasticMStep variant;     ///< kStochastic: which SGD
   bool ceres;                  ///< the host layer's L-BFGS on Ceres instead of a core optimiser
   bool for_maxent;             ///< also the optimiser of maxent and maxent-drop
   std::string_view summary;
 
-  [[nodiscard]] constexpr bool stochastic() const { return method != MStepMethod::kAdaptiveExponentiatedGradient; }
+  [[nodiscard]] constexpr bool stochastic() const { return method == MStepMethod::kStochastic; }
+  /// The M-step's settings of `options` (not the Ceres hook, which the host program installs).
+  constexpr void ApplyTo(HiddenDataEmOptions& options) const {
+    options.m_step_method = method;
+    options.m_step.method = optimizer;
+    options.stochastic.variant = variant;
+  }
 };
 
 inline constexpr MStepEntry kMSteps[] = {
-    {"lbfgs", MStepMethod::kAdaptiveExponentiatedGradient, MaxEntOptimizer::kLbfgs, false, true,
+    {"lbfgs", MStepMethod::kFullDual, MaxEntOptimizer::kLbfgs, StochasticMStep::kSgd, false, true,
      "the core's L-BFGS on the dual (the default; what firmware runs)"},
-    {"lbfgs-ceres", MStepMethod::kAdaptiveExponentiatedGradient, MaxEntOptimizer::kLbfgs, true, true,
+    {"lbfgs-ceres", MStepMethod::kFullDual, MaxEntOptimizer::kLbfgs, StochasticMStep::kSgd, true, true,
      "L-BFGS of the host layer, on Ceres"},
-    {"aeg", MStepMethod::kAdaptiveExponentiatedGradient, MaxEntOptimizer::kAdaptiveExponentiatedGradient, false, true,
-     "adaptive exponentiated gradient (Eq. 2.23)"},
-    {"sgd", MStepMethod::kSgd, MaxEntOptimizer::kLbfgs, false, false,
+    {"aeg", MStepMethod::kFullDual, MaxEntOptimizer::kAdaptiveExponentiatedGradient, StochasticMStep::kSgd, false,
+     true, "adaptive exponentiated gradient (Eq. 2.23)"},
+    {"sgd", MStepMethod::kStochastic, MaxEntOptimizer::kLbfgs, StochasticMStep::kSgd, false, false,
      "per-step gradient with the learner's own visitation (Eq. 6.15)"},
-    {"sgd-approx", MStepMethod::kSgdApprox, MaxEntOptimizer::kLbfgs, false, false,
+    {"sgd-approx", MStepMethod::kStochastic, MaxEntOptimizer::kLbfgs, StochasticMStep::kSgdApprox, false, false,
      "per-step gradient, one-step projection of the E-step's states (Eq. 6.16)"},
-    {"sgd-empirical", MStepMethod::kSgdEmpirical, MaxEntOptimizer::kLbfgs, false, false,
+    {"sgd-empirical", MStepMethod::kStochastic, MaxEntOptimizer::kLbfgs, StochasticMStep::kSgdEmpirical, false, false,
      "per-step gradient at the E-step's own states (section 6.3.2)"},
 };
 
@@ -141,12 +153,24 @@ template <class Entry, std::size_t N>
   return text;
 }
 
-/// The registry's name of a Hidden Data EM E-step (the learner that runs it), or "unknown".
-[[nodiscard]] inline std::string_view LearnerNameOf(EStepMethod e_step) {
+/// The registry's Hidden Data EM learner with these E-step settings, or nullptr.
+[[nodiscard]] inline const LearnerEntry* LearnerOf(EStepMethod e_step, GibbsSampler sampler) {
   for (const LearnerEntry& e : kLearners) {
-    if (e.family == LearnerFamily::kHiddenDataEm && e.e_step == e_step) return e.name;
+    if (e.family == LearnerFamily::kHiddenDataEm && e.e_step == e_step &&
+        (e_step != EStepMethod::kGibbs || e.sampler == sampler)) {
+      return &e;
+    }
   }
-  return "unknown";
+  return nullptr;
+}
+
+/// The registry's built-in M-step with these settings (the core's optimisers), or nullptr.
+[[nodiscard]] inline const MStepEntry* MStepOf(MStepMethod method, MaxEntOptimizer optimizer, StochasticMStep variant) {
+  for (const MStepEntry& e : kMSteps) {
+    if (e.ceres || e.method != method) continue;
+    if (method == MStepMethod::kFullDual ? e.optimizer == optimizer : e.variant == variant) return &e;
+  }
+  return nullptr;
 }
 
 /// The registry's name of an error model, as `irl learn-transitions --error-model` takes it.
