@@ -17,6 +17,8 @@
 #include <system_error>
 #include <thread>
 
+#include <CLI/CLI.hpp>
+
 #include "irl/host/thread_pool.hpp"
 
 #ifndef IRL_EXPERIMENTS_OUTPUT_DIR
@@ -344,34 +346,23 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
 
 std::string Flags::Parse(int argc, char** argv, int first, const std::vector<std::string>& allowed,
                          const std::vector<std::string>& booleans) {
-  auto listed = [](const std::vector<std::string>& names, const std::string& name) {
-    for (const std::string& n : names) {
-      if (n == name) return true;
-    }
-    return false;
-  };
-  for (int i = first; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg.rfind("--", 0) != 0) return "unexpected argument \"" + arg + "\"";
-    arg = arg.substr(2);
-    std::string value;
-    const std::size_t equals = arg.find('=');
-    const bool inline_value = equals != std::string::npos;
-    if (inline_value) {
-      value = arg.substr(equals + 1);
-      arg = arg.substr(0, equals);
-    }
-    if (listed(booleans, arg)) {
-      if (inline_value) return "--" + arg + " takes no value";
-      values_.insert_or_assign(arg, std::string(1, '1'));
-      continue;
-    }
-    if (!listed(allowed, arg)) return "unknown flag --" + arg;
-    if (!inline_value) {
-      if (i + 1 >= argc) return "--" + arg + " needs a value";
-      value = argv[++i];
-    }
-    values_[arg] = value;
+  // CLI11 does the parsing (--name value, --name=value, unknown and missing values); the typed
+  // getters below check the values' ranges, as each sweep knows them.
+  CLI::App app;
+  app.allow_extras(false);
+  app.set_help_flag();  // --help is one of `booleans` when the caller takes it
+  for (const std::string& name : allowed) {
+    app.add_option_function<std::string>("--" + name, [this, name](const std::string& v) { values_[name] = v; })
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  }
+  for (const std::string& name : booleans) {
+    app.add_flag_callback("--" + name, [this, name] { values_[name] = "1"; });
+  }
+  if (first < 1 || first > argc) return "the arguments end before the flags";
+  try {
+    app.parse(argc - first + 1, argv + first - 1);  // CLI11 skips the first, here the experiment's name
+  } catch (const CLI::ParseError& e) {
+    return e.what();
   }
   return "";
 }

@@ -146,8 +146,10 @@ int RunSweep(const Sweep& sweep, const SweepOptions& options, SweepReport* repor
 /// Flags of the form --name value (or --name=value); --name alone for a boolean.
 class Flags {
  public:
-  /// Parses argv[first..argc). `booleans` lists the flags that take no value, `allowed` every
-  /// other accepted flag (names without the leading dashes). Returns an error message or "".
+  /// Parses argv[first..argc) with CLI11. `booleans` lists the flags that take no value,
+  /// `allowed` every other accepted flag (names without the leading dashes); `--name value` and
+  /// `--name=value` both work, the last of a repeated flag counts. Returns CLI11's message for an
+  /// unknown flag, a missing value or a stray argument, or "".
   [[nodiscard]] std::string Parse(int argc, char** argv, int first, const std::vector<std::string>& allowed,
                                   const std::vector<std::string>& booleans);
 

@@ -212,7 +212,13 @@ TEST(Flags, ParsesValuesListsAndBooleansAndRejectsWhatItDoesNotKnow) {
   EXPECT_NE(error.find("--points"), std::string::npos);
   const char* unknown[] = {"prog", "r1", "--tirals", "5"};
   Flags bad;
-  EXPECT_NE(bad.Parse(4, const_cast<char**>(unknown), 2, {"trials"}, {}), "");
+  EXPECT_NE(bad.Parse(4, const_cast<char**>(unknown), 2, {"trials"}, {}).find("--tirals"), std::string::npos);
+  const char* missing[] = {"prog", "r1", "--trials"};
+  Flags short_of_a_value;
+  EXPECT_NE(short_of_a_value.Parse(3, const_cast<char**>(missing), 2, {"trials"}, {}), "");
+  const char* stray[] = {"prog", "r1", "5"};
+  Flags positional;
+  EXPECT_NE(positional.Parse(3, const_cast<char**>(stray), 2, {"trials"}, {}), "");
 }
 
 }  // namespace

@@ -302,7 +302,7 @@ TEST(ExperimentProgram, AcceptsEveryFlagItsHelpLists) {
       std::filesystem::remove(run_log);
       const int status = Wait(Start({sweep, flag, "1", "--max-seconds", "0", "--out", out}, run_log));
       const std::string said = ReadFile(run_log);
-      EXPECT_EQ(said.find("unknown flag"), std::string::npos) << sweep << " " << flag << ": " << said;
+      EXPECT_EQ(said.find("not expected"), std::string::npos) << sweep << " " << flag << ": " << said;
       EXPECT_TRUE(status == 0 || status == 2 || status == 3) << sweep << " " << flag << ": exit " << status;
       ++checked;
     }
