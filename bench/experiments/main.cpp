@@ -62,8 +62,12 @@ int main(int argc, char** argv) {
     PrintUsage(stdout);
     return 0;
   }
+  // The common flags, and those of the named experiment (all of them for "all"): a flag of
+  // another experiment is refused, not ignored.
   std::vector<std::string> value_flags = irl::experiments::CommonValueFlags();
-  for (const std::string& f : irl::experiments::ExtraValueFlags()) value_flags.push_back(f);
+  for (const std::string& f : irl::experiments::ExtraValueFlags()) {
+    if (name == "all" || irl::experiments::TakesFlag(name, f)) value_flags.push_back(f);
+  }
   Flags flags;
   std::string error = flags.Parse(argc, argv, 2, value_flags, irl::experiments::CommonBooleanFlags());
   if (!error.empty()) {

@@ -532,11 +532,11 @@ const std::vector<ExperimentInfo>& Experiments() {
       {"r7", "Table 4.1", 100, 1000, "--pseudo-count C, --irl-star-evaluations E, --irl-star-start zero|random"},
       {"r8", "Fig. 7.13", 30, 1000,
        "--points K,K,... (occluded states), --methods sgd,sgd-approx,sgd-empirical[,aeg], --trajectories N, "
-       "--length L, --em-iterations K (at most), --sgd-iterations U, --sgd-policy stationary|time_indexed, "
+       "--length L, --em-iterations K (at most), --sgd-iterations U, --sgd-policy stationary|time-indexed, "
        "--sgd-visitation recursive|carried"},
       {"r9", "Fig. 7.14", 10, 20,
        "--points L,L,... (trajectory lengths), --methods sgd,sgd-approx,sgd-empirical[,aeg], --trajectories N, "
-       "--em-iterations K (exactly), --sgd-iterations U, --sgd-policy stationary|time_indexed, "
+       "--em-iterations K (exactly), --sgd-iterations U, --sgd-policy stationary|time-indexed, "
        "--sgd-visitation recursive|carried"},
       {"r16", "Fig. 7.17", 100, 1000,
        "--trajectories N, --length L, --damaged-wheel P (J's left wheel), --first-visible-cell C (covers R17)"},
@@ -558,6 +558,20 @@ const std::vector<std::string>& ExtraValueFlags() {
                                                  "damaged-wheel", "first-visible-cell", "repeats",
                                                  "restarts",      "occluded-states"};
   return flags;
+}
+
+bool TakesFlag(const std::string& experiment, const std::string& flag) {
+  for (const ExperimentInfo& e : Experiments()) {
+    if (experiment != e.name) continue;
+    // The help line lists the sweep's flags: "--flag" followed by a space, a comma or its end.
+    const std::string text = e.extra_flags;
+    const std::string wanted = "--" + flag;
+    for (std::size_t at = text.find(wanted); at != std::string::npos; at = text.find(wanted, at + 1)) {
+      const std::size_t end = at + wanted.size();
+      if (end == text.size() || text[end] == ' ' || text[end] == ',') return true;
+    }
+  }
+  return false;
 }
 
 bool MakeSweep(const std::string& name, const Flags& flags, Sweep* sweep, std::string* error) {

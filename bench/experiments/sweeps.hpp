@@ -23,8 +23,10 @@ struct ExperimentInfo {
 /// Every experiment, in order.
 [[nodiscard]] const std::vector<ExperimentInfo>& Experiments();
 
-/// Flags that only some sweeps take (accepted by all; a sweep ignores those it does not use).
+/// Flags that only some sweeps take; each takes those its help line (`extra_flags`) lists.
 [[nodiscard]] const std::vector<std::string>& ExtraValueFlags();
+/// Whether `experiment`'s help line lists --`flag`.
+[[nodiscard]] bool TakesFlag(const std::string& experiment, const std::string& flag);
 
 /// Builds the sweep `name` from `flags`. Returns false and sets `error` on an unknown name or a
 /// bad flag value.

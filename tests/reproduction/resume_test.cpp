@@ -346,6 +346,9 @@ TEST_F(FlagChecks, ProgramRejectsBadFlagsWithStatusTwo) {
   EXPECT_EQ(Wait(Start({"r1", "--trials", "zero", "--out", csv_}, log_)), 2);
   EXPECT_EQ(Wait(Start({"r99"}, log_)), 2);
   EXPECT_EQ(Wait(Start({"r1", "--no-such-flag", "1"}, log_)), 2);
+  // A flag of another sweep is refused, not ignored: --sgd-policy is r8's and r9's.
+  EXPECT_EQ(Wait(Start({"r1", "--sgd-policy", "stationary", "--out", csv_}, log_)), 2);
+  EXPECT_NE(ReadFile(log_).find("--sgd-policy"), std::string::npos) << ReadFile(log_);
   EXPECT_FALSE(std::filesystem::exists(csv_));
 }
 
