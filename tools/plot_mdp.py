@@ -80,7 +80,12 @@ def load_json(path):
 
 
 def is_number(value):
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer too large for a float
+        return False
 
 
 def is_integer(value):
@@ -426,14 +431,17 @@ def plot(args):
         else:
             reward = mdp.state_rewards(panel.weights)
             title = "%s\n%s" % (panel.path, weights_text(panel.weights))
-        shown = policy
+        shown, shown_from = policy, args.policy
         if shown is not None:
             policy_sources.add(args.policy)
         elif panel is not None and panel.policy is not None:
-            shown = panel.policy
+            shown, shown_from = panel.policy, panel.path
             policy_sources.add("the policy of each weights file" if len(panels) > 1
                                else panel.path)
-        draw_panel(ax, fig, mdp, size, reward, shown, demos, title)
+        try:
+            draw_panel(ax, fig, mdp, size, reward, shown, demos, title)
+        except BadInput as e:  # a policy the MDP cannot follow: name its file
+            raise BadInput("%s: %s" % (shown_from, e))
     if args.title:
         fig.suptitle(args.title, fontsize=12)
     note = caption(args, mdp, ", ".join(sorted(policy_sources)), len(demos), total)

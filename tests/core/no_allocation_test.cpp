@@ -589,13 +589,38 @@ constexpr const char* kSelfTestNames[] = {
     "operator delete (aligned)", "operator delete[] (aligned)", "operator delete (sized, aligned)",
     "operator delete[] (sized, aligned)", "operator delete (aligned, nothrow)",
     "operator delete[] (aligned, nothrow)",
-#if !defined(__SANITIZE_ADDRESS__)
-    "malloc", "calloc", "realloc", "free", "aligned_alloc", "posix_memalign", "memalign", "valloc",
-#endif
 };
+#if !defined(__SANITIZE_ADDRESS__)
+// The C forms, called first and checked among the calls noted before any operator ran (operator
+// new and delete call malloc, free and posix_memalign themselves).
+constexpr const char* kSelfTestCNames[] = {"malloc",         "calloc",   "realloc", "free",    "aligned_alloc",
+                                           "posix_memalign", "memalign", "valloc",  "pvalloc"};
+#endif
+int g_c_calls = 0;  // calls noted when the C block ended
 void* volatile g_sink = nullptr;
 
 void RunTrapSelfTest() {
+#if !defined(__SANITIZE_ADDRESS__)
+  g_sink = std::malloc(8);
+  std::free(g_sink);
+  g_sink = std::calloc(2, 8);
+  std::free(g_sink);
+  g_sink = std::malloc(8);
+  g_sink = std::realloc(g_sink, 32);
+  std::free(g_sink);
+  g_sink = std::aligned_alloc(64, 64);
+  std::free(g_sink);
+  void* p = nullptr;
+  if (posix_memalign(&p, 64, 64) == 0) g_sink = p;
+  std::free(g_sink);
+  g_sink = memalign(64, 64);
+  std::free(g_sink);
+  g_sink = valloc(64);
+  std::free(g_sink);
+  g_sink = pvalloc(64);
+  std::free(g_sink);
+#endif
+  g_c_calls = g_allocations;
   const std::align_val_t wide{64};
   g_sink = ::operator new(8);
   ::operator delete(g_sink);
@@ -625,23 +650,7 @@ void RunTrapSelfTest() {
   ::operator delete(g_sink, std::nothrow);  // the remaining nothrow and aligned deletes
   g_sink = ::operator new[](8);
   ::operator delete[](g_sink, std::nothrow);
-#if !defined(__SANITIZE_ADDRESS__)
-  g_sink = std::malloc(8);
-  std::free(g_sink);
-  g_sink = std::calloc(2, 8);
-  std::free(g_sink);
-  g_sink = std::realloc(nullptr, 8);
-  std::free(g_sink);
-  g_sink = std::aligned_alloc(64, 64);
-  std::free(g_sink);
-  void* p = nullptr;
-  if (posix_memalign(&p, 64, 64) == 0) g_sink = p;
-  std::free(g_sink);
-  g_sink = memalign(64, 64);
-  std::free(g_sink);
-  g_sink = valloc(64);
-  std::free(g_sink);
-#endif
+
 }
 
 struct Group {
@@ -661,8 +670,9 @@ constexpr Group kGroups[] = {
     {"trap-self-test", RunTrapSelfTest},
 };
 
-bool Noted(const char* name) {
-  for (int k = 0; k < g_allocations && k < kMaxNoted; ++k) {
+/// Whether `name` is among the first `limit` calls noted.
+bool Noted(const char* name, int limit) {
+  for (int k = 0; k < g_allocations && k < kMaxNoted && k < limit; ++k) {
     if (std::strcmp(g_noted[k], name) == 0) return true;
   }
   return false;
@@ -688,11 +698,19 @@ int main(int argc, char** argv) {
   if (group->run == RunTrapSelfTest) {
     int missing = 0;
     for (const char* name : kSelfTestNames) {
-      if (!Noted(name)) {
+      if (!Noted(name, kMaxNoted)) {
         std::fprintf(stderr, "the trap did not see %s\n", name);
         ++missing;
       }
     }
+#if !defined(__SANITIZE_ADDRESS__)
+    for (const char* name : kSelfTestCNames) {
+      if (!Noted(name, g_c_calls)) {
+        std::fprintf(stderr, "the trap did not see a direct call of %s\n", name);
+        ++missing;
+      }
+    }
+#endif
     std::printf("trap-self-test: %d calls noted, %d of the replaced forms missing\n", allocations, missing);
     return missing == 0 && allocations > 0 ? 0 : 1;
   }

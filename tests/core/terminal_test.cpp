@@ -124,6 +124,22 @@ TEST(TerminalState, PolicyEvaluationAndVisitationStopThere) {
   EXPECT_NEAR(v[2], 10.0, 1e-12);
   EXPECT_NEAR(v[1], 8.0, 1e-12);
   EXPECT_NEAR(v[0], 6.2, 1e-12);
+  // Gauss-Seidel on the sparse table gives the same; in state order it needs four sweeps
+  // (the 10 reaches state 0 on the third, the fourth changes nothing), so two are too few.
+  PolicyEvaluationWorkspace iterative;
+  ASSERT_EQ(iterative.Create(buffer.arena, 3, PolicyEvaluationMethod::kIterative), Status::kOk);
+  std::vector<double> g(3);
+  ASSERT_EQ(EvaluatePolicy(mdp, reward, right, iterative, g), Status::kOk);
+  EXPECT_EQ(iterative.termination, Termination::kConverged);
+  EXPECT_EQ(iterative.sweeps, 4);
+  for (std::size_t s = 0; s < 3; ++s) EXPECT_NEAR(g[s], v[s], 1e-12) << "state " << s;
+  iterative.max_sweeps = 2;
+  ASSERT_EQ(EvaluatePolicy(mdp, reward, right, iterative, g), Status::kOk);
+  EXPECT_EQ(iterative.termination, Termination::kIterationLimit);
+  EXPECT_NEAR(g[1], 8.0, 1e-12);
+  EXPECT_NEAR(g[0], -1.9, 1e-12);  // not there yet
+  iterative.max_sweeps = 0;
+  EXPECT_EQ(EvaluatePolicy(mdp, reward, right, iterative, g), Status::kInvalidArgument);
   std::vector<double> stochastic(6), mu(3);
   ASSERT_EQ(DeterministicToStochastic(mdp, right, stochastic), Status::kOk);
   ASSERT_EQ(ComputeDiscountedVisitation(mdp, stochastic, {}, vw, mu, nullptr), Status::kOk);

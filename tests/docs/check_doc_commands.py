@@ -10,7 +10,8 @@ NAME=TARGET made a symbolic link in WORK_DIR (then --setup COMMAND runs there). 
 the end of the block, are what it prints (standard output, then standard error, as a terminal
 shows them); the command must succeed and print the same lines, where
 
-  - numbers agree to a relative 1e-6 (the text between them must match exactly);
+  - numbers agree to a relative 1e-6, and a zero must be a zero (the text between them must
+    match exactly);
   - times ("seconds": x, "in x s") are not compared, and progress lines ending in "(x s)",
     whose number depends on the machine's speed, are left out on both sides.
 
@@ -40,7 +41,9 @@ def same_line(expected, actual):
         return False
     for e, a in zip(re.findall(NUMBER, expected), re.findall(NUMBER, actual)):
         x, y = float(e), float(a)
-        if abs(x - y) > 1e-6 * max(1.0, abs(x), abs(y)):
+        if (x == 0.0 or y == 0.0) and x != y:  # a zero is shown exactly
+            return False
+        if abs(x - y) > 1e-6 * max(abs(x), abs(y)):
             return False
     return True
 
@@ -120,8 +123,10 @@ def main():
     checked = 0
     updates = {}
     for number, command, expected in script:
-        wrapped = (f"[ -f {shell_state} ] && source {shell_state}; set -e; {command}\n"
-                   f"declare -p > {shell_state}.new 2>/dev/null || true")
+        # The command's own status is the script's: a failure anywhere in a pipeline counts, and
+        # `a && b` fails when either does.
+        wrapped = (f"[ -f {shell_state} ] && source {shell_state}\nset -o pipefail\n{command}\n"
+                   f"status=$?\ndeclare -p > {shell_state}.new 2>/dev/null\nexit $status")
         run = subprocess.run(["bash", "-c", wrapped], cwd=args.work, env=env, capture_output=True, text=True)
         if os.path.exists(shell_state + ".new"):
             # keep only plain variables the document set (not bash's read-only ones)

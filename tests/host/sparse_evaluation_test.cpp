@@ -2,6 +2,7 @@
 // sparse table, and Eigen's BiCGSTAB on the sparse system (irl/host/sparse_evaluation.hpp).
 // They share no code beyond the MDP, so agreement is a check on each.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -64,7 +65,8 @@ TEST(SparseEvaluation, DenseGaussSeidelAndEigenAgreeOnRandomMdps) {
       for (const double v : dense) scale = std::max(scale, std::fabs(v));
       ASSERT_GT(scale, 0.1);
       for (std::size_t s = 0; s < 30; ++s) {
-        EXPECT_NEAR(iterative[s], dense[s], 1e-9) << "state " << s;  // the bound is 1e-10
+        // The stopping bound: 1e-10 relative to the largest |V| (and at least 1e-10).
+        EXPECT_NEAR(iterative[s], dense[s], 1e-10 * std::max(1.0, scale) + 1e-12) << "state " << s;
         EXPECT_NEAR(eigen[s], dense[s], 1e-9 * scale) << "state " << s;
       }
       // Gauss-Seidel is a discount-contraction: it needs more sweeps the closer discount is to 1.
@@ -116,6 +118,42 @@ TEST(SparseEvaluation, AHundredThousandStatesAreEvaluatedOnTheSparseTable) {
   EXPECT_LT(largest, 1e-8);
   // Not a constant: the states' values differ by more than the tolerance.
   EXPECT_GT(std::fabs(v1[0] - v1[3]), 0.1);
+}
+
+// A terminal state and an action applicable in one state only, by hand: discount 0.5; action 0
+// moves 0 -> 1 -> 2, action 1 exists only in state 1 and stays there; state 2 is terminal.
+// R(0, 0) = 1, R(1, 0) = 2, R(1, 1) = 5, R(2, .) = 3; pi(. | 1) = (1/2, 1/2). Then V(2) = 3,
+// V(1) = (2 + 1.5) / 2 + (5 + V(1) / 2) / 2, so V(1) = 17 / 3, and V(0) = 1 + V(1) / 2 = 23 / 6.
+TEST(SparseEvaluation, TerminalStatesAndInapplicableActionsByHand) {
+  HostMdp mdp(MdpSizes{3, 2, 1, 1});
+  ASSERT_EQ(mdp.Reset(MdpSizes{3, 2, 1, 1}, 0.5), Status::kOk);
+  ASSERT_EQ(mdp.AddTransition(0, 0, 1, 1.0), Status::kOk);
+  ASSERT_EQ(mdp.AddTransition(1, 0, 2, 1.0), Status::kOk);
+  ASSERT_EQ(mdp.AddTransition(1, 1, 1, 1.0), Status::kOk);
+  ASSERT_EQ(mdp.SetTerminal(2), Status::kOk);
+  const MdpView view = mdp.view();
+  ASSERT_EQ(ValidateMdp(view), Status::kOk);
+  ASSERT_FALSE(view.IsApplicable(0, 1));
+  std::vector<double> reward(6, 0.0);
+  reward[view.Row(0, 0)] = 1.0;
+  reward[view.Row(1, 0)] = 2.0;
+  reward[view.Row(1, 1)] = 5.0;
+  reward[view.Row(2, 0)] = reward[view.Row(2, 1)] = 3.0;
+  std::vector<double> policy(6, 0.0);
+  policy[view.Row(0, 0)] = 1.0;
+  policy[view.Row(1, 0)] = policy[view.Row(1, 1)] = 0.5;
+  policy[view.Row(2, 0)] = 1.0;
+  const std::vector<double> expected = {23.0 / 6.0, 17.0 / 3.0, 3.0};
+  const std::vector<double> dense = Evaluate(view, reward, policy, PolicyEvaluationMethod::kDense);
+  const std::vector<double> iterative = Evaluate(view, reward, policy, PolicyEvaluationMethod::kIterative);
+  std::vector<double> eigen(3);
+  SparseEvaluationSummary summary;
+  ASSERT_EQ(EvaluatePolicySparse(view, reward, policy, eigen, {}, &summary), Status::kOk);
+  for (std::size_t s = 0; s < 3; ++s) {
+    EXPECT_NEAR(dense[s], expected[s], 1e-12) << "state " << s;
+    EXPECT_NEAR(iterative[s], expected[s], 1e-9) << "state " << s;
+    EXPECT_NEAR(eigen[s], expected[s], 1e-9) << "state " << s;
+  }
 }
 
 TEST(SparseEvaluation, RefusesADiscountOfOneAndABadPolicy) {

@@ -320,8 +320,8 @@ void RunEvaluate(const EvaluateOptions& options) {
                                        workspace, &metrics),
                  "evaluating under the true reward", options.true_weights);
   }
-  if (workspace.evaluation.termination != Termination::kConverged) {
-    throw Failure("evaluating under the true reward: Gauss-Seidel did not reach 1e-10 in " +
+  if (metrics.evaluation != Termination::kConverged) {
+    throw Failure("evaluating under the true reward: Gauss-Seidel did not reach its tolerance in " +
                   std::to_string(workspace.evaluation.max_sweeps) + " sweeps (a discount very close to 1?)");
   }
   if (!std::isfinite(metrics.ile)) WeightsTooLarge(options.true_weights, "evaluating under the true reward overflowed");
@@ -467,7 +467,7 @@ void RunLearn(const LearnOptions& options) {
     throw BadInput("--sgd-policy: \"" + options.sgd_policy.substr(0, 40) + "\" is not one of time-indexed, stationary");
   }
   const bool stochastic = m_step_entry->stochastic();
-  if (sgd_policy != SgdPolicy::kTimeIndexed && !stochastic) {
+  if (options.sgd_policy_given && !stochastic) {
     throw BadInput("--sgd-policy " + options.sgd_policy + ": only the sgd, sgd-approx and sgd-empirical M-steps have a "
                    "policy to choose");
   }

@@ -765,7 +765,7 @@ std::string FormatMdp(const MdpView& mdp, std::span<const double> positions) {
   text += "  \"feature_map\": " + RowBlock(features) + ",\n";
   text += "  \"initial\": " + NumberList(mdp.initial);
   if (!terminal.empty()) text += ",\n  \"terminal\": [" + terminal + "]";
-  if (!positions.empty()) {
+  if (positions.size() == 2 * static_cast<std::size_t>(z.states) && z.states > 0) {  // else none
     text += ",\n  \"positions\": [";
     for (std::size_t s = 0; 2 * s + 1 < positions.size(); ++s) {
       text += (s ? ", [" : "[") + FormatNumber(positions[2 * s]) + ", " + FormatNumber(positions[2 * s + 1]) + "]";

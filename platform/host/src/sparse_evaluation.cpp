@@ -55,7 +55,8 @@ Status Solve(const MdpView& mdp, std::span<const double> reward, PolicyProbabili
       values[s] = x[static_cast<Eigen::Index>(s)];
       if (!std::isfinite(values[s])) return Status::kNumericalFailure;
     }
-    return Status::kOk;
+    // BiCGSTAB can stall or break down where Gauss-Seidel would not: say so, not kOk.
+    return local.termination == Termination::kConverged ? Status::kOk : Status::kNumericalFailure;
   } catch (const std::bad_alloc&) {
     return Status::kCapacityExceeded;
   }

@@ -29,7 +29,7 @@ namespace irl {
 enum class EStepMethod : std::uint8_t {
   kEnumeration,      ///< every completion listed (exponential; small problems only)
   kForwardBackward,  ///< exact, O(L S A K) per trajectory
-  kGibbs,            ///< sampled; gibbs.sampler chooses single-site, blocked or multi-step blocked
+  kGibbs,            ///< sampled; gibbs.sampler chooses (default kBlocked; kGibbs is single-site)
 };
 
 /// How the M-step solves the MaxEnt program against the E-step's expectation.
@@ -110,8 +110,9 @@ struct HiddenDataEmOptions {
     if (restarts < 1 || max_iterations < 1 || !(weight_tolerance >= 0.0) || !(initial_weight_range >= 0.0)) {
       return Status::kInvalidOptions;
     }
-    if (m_step.optimizer.deadline.watched() || m_step.lbfgs.deadline.watched() || stochastic.deadline.watched() ||
-        gibbs.deadline.watched() || stochastic.l2 != 0.0) {
+    if (m_step.optimizer.deadline.watched() || m_step.lbfgs.deadline.watched() ||
+        m_step.stationary.deadline.watched() || stochastic.deadline.watched() || gibbs.deadline.watched() ||
+        stochastic.l2 != 0.0) {
       return Status::kInvalidOptions;
     }
     if (m_step.policy == MaxEntPolicy::kStationary && stochastic.policy != SgdPolicy::kStationary &&

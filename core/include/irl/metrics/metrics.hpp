@@ -50,6 +50,10 @@ struct MetricsWorkspace {
 struct LearningMetrics {
   double ile = 0.0;  ///< inverse learning error, >= 0
   double lba = 0.0;  ///< learned behavior accuracy in [0, 1]
+  /// How the two policy evaluations ended, the worse of the two: always kConverged for the
+  /// dense method; kIterationLimit or kDeadline when the iterative one stopped early, and then
+  /// `ile` is not to be trusted.
+  Termination evaluation = Termination::kConverged;
 };
 
 /// Relative tolerance within which an action's Q counts as optimal (ties in symmetric domains).
@@ -63,7 +67,7 @@ inline Status PrepareOptimal(const MdpView& mdp, std::span<const double> true_re
   IRL_RETURN_IF_ERROR(SolveValueIteration(mdp, true_reward, options, w.value_iteration,
                                           w.optimal_values, w.optimal_policy, nullptr));
   IRL_RETURN_IF_ERROR(ComputeQValues(mdp, true_reward, w.optimal_values, w.q));
-  // V^{pi*} by the same exact evaluation as the learned policy, so ILE(pi*) is exactly 0.
+  // V^{pi*} by the same evaluation as the learned policy, so ILE(pi*) is exactly 0.
   return EvaluatePolicy(mdp, true_reward, std::span<const std::int32_t>(w.optimal_policy),
                         w.evaluation, w.optimal_values);
 }
@@ -87,14 +91,16 @@ inline bool IsOptimalAction(const MdpView& mdp, std::span<const double> q, std::
 }  // namespace detail
 
 /// ILE and LBA of a deterministic learned policy against the true reward. Requires discount < 1.
-/// O(S^3) for the exact evaluations plus value iteration.
+/// Value iteration plus two policy evaluations by the workspace's method (O(S^3) each for kDense).
 [[nodiscard]] inline Status EvaluateLearnedPolicy(const MdpView& mdp, std::span<const double> true_reward,
                                                   std::span<const std::int32_t> learned_policy,
                                                   MetricsWorkspace& workspace, LearningMetrics* metrics) {
   IRL_RETURN_IF_ERROR(ValidateDeterministicPolicy(mdp, learned_policy));
   IRL_RETURN_IF_ERROR(detail::PrepareOptimal(mdp, true_reward, workspace));
+  const Termination optimal = workspace.evaluation.termination;
   IRL_RETURN_IF_ERROR(EvaluatePolicy(mdp, true_reward, learned_policy, workspace.evaluation,
                                      workspace.learned_values));
+  metrics->evaluation = optimal != Termination::kConverged ? optimal : workspace.evaluation.termination;
   std::int32_t agree = 0;
   for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
     agree += detail::IsOptimalAction(mdp, workspace.q, s, learned_policy[static_cast<std::size_t>(s)]) ? 1 : 0;
@@ -111,8 +117,10 @@ inline bool IsOptimalAction(const MdpView& mdp, std::span<const double> q, std::
                                                   MetricsWorkspace& workspace, LearningMetrics* metrics) {
   IRL_RETURN_IF_ERROR(ValidateStochasticPolicy(mdp, learned_policy));
   IRL_RETURN_IF_ERROR(detail::PrepareOptimal(mdp, true_reward, workspace));
+  const Termination optimal = workspace.evaluation.termination;
   IRL_RETURN_IF_ERROR(EvaluatePolicy(mdp, true_reward, learned_policy, workspace.evaluation,
                                      workspace.learned_values));
+  metrics->evaluation = optimal != Termination::kConverged ? optimal : workspace.evaluation.termination;
   std::int32_t agree = 0;
   for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
     std::int32_t best = kHidden;

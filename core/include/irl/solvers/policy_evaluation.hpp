@@ -11,6 +11,7 @@
 #include <span>
 
 #include "irl/core/arena.hpp"
+#include "irl/core/deadline.hpp"
 #include "irl/core/math.hpp"
 #include "irl/core/status.hpp"
 #include "irl/detail/backup.hpp"
@@ -110,9 +111,11 @@ struct PolicyEvaluationWorkspace {
   std::span<double> matrix{};
   std::span<double> rhs{};
   /// kIterative: stop when the largest change of a sweep, delta, bounds the error of V,
-  /// delta * discount / (1 - discount), below this (absolute, in reward units).
+  /// delta * discount / (1 - discount), below tolerance * max(1, max |V|): relative to the
+  /// values' size, so that the test stays above their rounding.
   double tolerance = 1e-10;
   int max_sweeps = 1000000;  ///< kIterative: stop (termination kIterationLimit) after this many sweeps
+  Deadline deadline{};       ///< kIterative: checked once per sweep (termination kDeadline)
   int sweeps = 0;            ///< kIterative: sweeps the last evaluation made
   Termination termination = Termination::kConverged;  ///< kIterative: how the last evaluation ended
 
@@ -199,7 +202,7 @@ inline Status EvaluatePolicyExact(const MdpView& mdp, std::span<const double> re
 /// Gauss-Seidel on V(s) = sum_a pi(a | s) (R(s, a) + discount sum_s' T(s, a, s') V(s')), from
 /// V = 0, in state order, in place. Each sweep is a discount-contraction in the max norm, so
 /// a sweep whose largest change is delta leaves an error of at most delta discount / (1 -
-/// discount).
+/// discount). A terminal state's exit slot has probability 0, so V there is sum_a pi R.
 template <class PolicyProbability>
 inline Status EvaluatePolicyIterative(const MdpView& mdp, std::span<const double> reward,
                                       PolicyProbability&& prob, PolicyEvaluationWorkspace& workspace,
@@ -207,14 +210,21 @@ inline Status EvaluatePolicyIterative(const MdpView& mdp, std::span<const double
   const auto n = static_cast<std::size_t>(mdp.num_states());
   if (reward.size() != mdp.sizes.rows() || values.size() != n) return Status::kInvalidArgument;
   const double discount = mdp.discount;
-  if (!(discount < 1.0) || !(workspace.tolerance > 0.0)) return Status::kInvalidArgument;
+  if (!(discount >= 0.0 && discount < 1.0) || !(workspace.tolerance > 0.0) || workspace.max_sweeps < 1) {
+    return Status::kInvalidArgument;
+  }
   for (double& v : values) v = 0.0;
   const double bound = discount / (1.0 - discount);
   workspace.sweeps = 0;
   workspace.termination = Termination::kConverged;
   while (workspace.sweeps < workspace.max_sweeps) {
+    if (workspace.deadline.Expired()) {
+      workspace.termination = Termination::kDeadline;
+      return Status::kOk;
+    }
     ++workspace.sweeps;
     double largest = 0.0;
+    double size = 1.0;
     for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
       double v = 0.0;
       for (std::int32_t a = 0; a < mdp.num_actions(); ++a) {
@@ -230,10 +240,11 @@ inline Status EvaluatePolicyIterative(const MdpView& mdp, std::span<const double
       double& slot = values[static_cast<std::size_t>(s)];
       const double change = Abs(v - slot);
       if (change > largest || change != change) largest = change;
+      if (Abs(v) > size) size = Abs(v);
       slot = v;
     }
     if (!IsFinite(largest)) return Status::kNumericalFailure;
-    if (largest * bound < workspace.tolerance) return Status::kOk;
+    if (largest * bound < workspace.tolerance * size) return Status::kOk;
   }
   workspace.termination = Termination::kIterationLimit;
   return Status::kOk;

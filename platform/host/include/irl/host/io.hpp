@@ -61,8 +61,8 @@ inline constexpr std::size_t kMaxMdpEntries = 16'000'000;
 
 /// MDP JSON for a valid MDP: one transition or feature row per line, probabilities and values
 /// printed so that they read back to the same doubles, every non-zero feature, and `initial`.
-/// With `positions` (x, y per state, as HostMdp::positions) the file gets its optional
-/// "positions" key.
+/// With `positions` (x, y per state, as HostMdp::positions: 2 S numbers; any other count writes
+/// none) the file gets its optional "positions" key.
 [[nodiscard]] std::string FormatMdp(const MdpView& mdp, std::span<const double> positions = {});
 /// Checks the MDP with irl::ValidateMdp (and that `positions`, if any, has 2 S numbers), then
 /// writes FormatMdp to `path`.

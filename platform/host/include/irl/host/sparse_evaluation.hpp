@@ -2,10 +2,12 @@
 /// \file
 /// Policy evaluation on the host with Eigen's sparse solvers: V^pi solves the sparse system
 /// (I - discount P_pi) V = R_pi, which has S + S A K non-zeros, by BiCGSTAB with a diagonal
-/// preconditioner. The matrix is strictly diagonally dominant by rows for discount < 1, so the
-/// iteration converges from any start; it is an independent check on the core's dense
-/// elimination and Gauss-Seidel (irl/solvers/policy_evaluation.hpp), and the faster of the two
-/// for discounts near 1, where Gauss-Seidel needs many sweeps. Allocates; nothing here throws.
+/// preconditioner. The matrix is strictly diagonally dominant by rows for discount < 1, so it is
+/// non-singular and well conditioned away from discount 1; BiCGSTAB is not guaranteed to converge
+/// as Gauss-Seidel is, and a run that does not reach its tolerance fails with kNumericalFailure.
+/// It is an independent check on the core's dense elimination and Gauss-Seidel
+/// (irl/solvers/policy_evaluation.hpp), and needs fewer iterations than Gauss-Seidel's sweeps for
+/// discounts near 1. Allocates; nothing here throws.
 
 #include <cstdint>
 #include <span>
@@ -28,7 +30,8 @@ struct SparseEvaluationSummary {
 
 /// V^pi for a stochastic policy (S * A, pi(a | s)). Fails with kInvalidArgument (sizes, or
 /// discount >= 1), a policy validation status, kCapacityExceeded (out of memory) or
-/// kNumericalFailure (a non-finite answer).
+/// kNumericalFailure (a non-finite answer, or BiCGSTAB short of its tolerance; `summary` says
+/// how far it got).
 [[nodiscard]] Status EvaluatePolicySparse(const MdpView& mdp, std::span<const double> reward,
                                           std::span<const double> policy, std::span<double> values,
                                           const SparseEvaluationOptions& options = {},
