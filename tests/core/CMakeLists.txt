@@ -14,7 +14,7 @@ add_executable(core_no_allocation_test no_allocation_test.cpp)
 target_link_libraries(core_no_allocation_test PRIVATE irl_core irl_domains)
 target_compile_options(core_no_allocation_test PRIVATE -fno-exceptions -fno-rtti ${IRL_STRICT_WARNINGS})
 foreach(group solvers sampling-and-metrics maxent hidden-data-em enumeration stochastic-m-steps irl-star
-              transition-learning domains trap-self-test)
+              transition-learning domains multi-agent trap-self-test)
   add_test(NAME core_no_allocation_test.${group} COMMAND core_no_allocation_test ${group})
   set_tests_properties(core_no_allocation_test.${group} PROPERTIES LABELS core_no_allocation_test)
 endforeach()

@@ -24,6 +24,7 @@
 
 #include "irl/domains/domains.hpp"
 #include "irl/irl.hpp"
+#include "../multi/corridor.hpp"
 
 namespace {
 std::atomic<bool> g_trapping{false};
@@ -578,6 +579,71 @@ void RunDomains() {
         "SimulateRobotSorting");
 }
 
+// Several interacting experts (irl/multi): the game's equilibria, joint sampling and projection,
+// and mIRL*, mIRL*+ne and mIRL*+Int on the corridor of tests/multi.
+constexpr int kJointTrajectories = 4;
+constexpr int kJointLength = 24;
+constexpr std::size_t kJointSteps = 2 * kJointTrajectories * kJointLength;
+constexpr irl::MdpSizes kCorridorSizes{irl::testing::kCorridorStates, 3, 2, irl::testing::kCorridorFeatures};
+constexpr irl::MdpSizes kCorridorPair[2] = {kCorridorSizes, kCorridorSizes};
+constexpr irl::MirlStarCapacity kMirlCapacity{2, 5, 2 * kJointTrajectories, kJointSteps, kJointLength, 8};
+irl::FixedArena<irl::MirlStarWorkspace::Bytes(kCorridorPair, kMirlCapacity) +
+                2 * irl::SamplingWorkspace::Bytes(kCorridorSizes) + 2 * irl::ValueIterationWorkspace::Bytes(16) +
+                32 * alignof(std::max_align_t)>
+    g_multi_arena;
+irl::testing::CorridorMdp g_corridor[2];
+irl::FixedTrajectories<2 * kJointTrajectories, kJointSteps> g_joint;
+irl::MirlStarWorkspace g_mirl;
+irl::Step g_joint_scratch[2 * kJointLength];
+
+void RunMultiAgent() {
+  using namespace irl;
+  using namespace irl::testing;
+  Arena& arena = g_multi_arena.arena();
+  arena.Reset();
+  static std::int32_t profiles[10];
+  std::int32_t count = 0;
+  static const testing::CorridorInteraction data;
+  const InteractionModel model = data.model();
+  Check(FindPureEquilibria(model.game, 2, profiles, &count) == Status::kOk && count == 5, "FindPureEquilibria");
+  static MdpView mdps[2];
+  static SamplingWorkspace samplers[2];
+  static double reward[kCorridorStates * 3], values[kCorridorStates], stochastic[kCorridorStates * 3];
+  static std::int32_t policy[kCorridorStates];
+  const auto weights = CorridorWeights();
+  for (int i = 0; i < 2; ++i) {
+    Check(BuildCorridor(i, g_corridor[i]), "BuildCorridor");
+    mdps[i] = g_corridor[i].view();
+    ValueIterationWorkspace vi;
+    Check(vi.Create(arena, kCorridorStates) == Status::kOk, "ValueIterationWorkspace (corridor)");
+    Check(ComputeReward(mdps[i], weights, reward) == Status::kOk, "ComputeReward (corridor)");
+    Check(SolveValueIteration(mdps[i], reward, {}, vi, values, policy, nullptr) == Status::kOk,
+          "SolveValueIteration (corridor)");
+    Check(DeterministicToStochastic(mdps[i], policy, stochastic) == Status::kOk, "DeterministicToStochastic");
+    Check(samplers[i].Create(arena, kCorridorSizes) == Status::kOk, "SamplingWorkspace (corridor)");
+    Check(PrepareSampling(mdps[i], stochastic, {}, samplers[i]) == Status::kOk, "PrepareSampling (corridor)");
+  }
+  const JointAgents agents{mdps, samplers, std::span<const std::int32_t>(profiles + 6, 2)};
+  Rng rng(5);
+  g_joint.Clear();
+  Check(SampleJointTrajectories(model, agents, kJointTrajectories, kJointLength, rng, g_joint_scratch, g_joint) ==
+            Status::kOk,
+        "SampleJointTrajectories");
+  Check(g_mirl.Create(arena, kCorridorPair, kMirlCapacity) == Status::kOk, "MirlStarWorkspace");
+  static double theta[2 * kCorridorFeatures];
+  for (const InteractionHandling handling :
+       {InteractionHandling::kIgnore, InteractionHandling::kKnownEquilibrium, InteractionHandling::kWeighted}) {
+    MirlStarOptions options;
+    options.interaction = handling;
+    options.equilibria = handling == InteractionHandling::kKnownEquilibrium ? std::span<const std::int32_t>(profiles + 6, 2)
+                                                                          : std::span<const std::int32_t>(profiles, 10);
+    options.optimizer.max_evaluations = 30;
+    options.rollouts = 2;
+    for (double& x : theta) x = 0.0;
+    Check(SolveMirlStar(model, mdps, g_joint, options, g_mirl, theta, nullptr) == Status::kOk, "SolveMirlStar");
+  }
+}
+
 // The trap itself: every replaced form called once, each through a volatile pointer so that the
 // compiler cannot drop the pair. main checks that every name in kSelfTestNames was noted, so a
 // form that is not replaced, or replaced but not counted, fails this group.
@@ -667,6 +733,7 @@ constexpr Group kGroups[] = {
     {"irl-star", RunIrlStar},
     {"transition-learning", RunTransitionLearning},
     {"domains", RunDomains},
+    {"multi-agent", RunMultiAgent},
     {"trap-self-test", RunTrapSelfTest},
 };
 

@@ -22,6 +22,8 @@
 #include "irl/mdp/mdp.hpp"
 #include "irl/mdp/trajectory.hpp"
 #include "irl/metrics/metrics.hpp"
+#include "irl/multi/interaction.hpp"
+#include "irl/multi/mirl_star.hpp"
 #include "irl/solvers/policy_evaluation.hpp"
 #include "irl/solvers/soft_value_iteration.hpp"
 #include "irl/solvers/value_iteration.hpp"

@@ -398,6 +398,9 @@ template <class Objective>
 struct NelderMeadOptions {
   double initial_step = 0.5;      ///< edge length of the starting simplex around x0
   int max_evaluations = 2000;
+  /// Most iterations (reflect, expand, contract or shrink steps); 0 for no limit besides
+  /// max_evaluations. Section 7.1.5 limits mIRL*+Int to 125.
+  int max_iterations = 0;
   /// Stop when the spread of values max f - min f over the simplex is at most this and the
   /// simplex's largest coordinate extent is at most `point_tolerance`.
   double value_tolerance = 1e-8;
@@ -405,7 +408,8 @@ struct NelderMeadOptions {
   Deadline deadline{};
 
   [[nodiscard]] Status Validate() const {
-    return (initial_step > 0.0 && max_evaluations >= 1 && value_tolerance >= 0.0 && point_tolerance >= 0.0)
+    return (initial_step > 0.0 && max_evaluations >= 1 && max_iterations >= 0 && value_tolerance >= 0.0 &&
+            point_tolerance >= 0.0)
                ? Status::kOk
                : Status::kInvalidOptions;
   }
@@ -433,12 +437,20 @@ struct NelderMeadWorkspace {
   }
 };
 
+/// What MinimizeNelderMead calls after each iteration when no hook is given: nothing.
+struct NoIterationHook {
+  void operator()(const OptimizerSummary&) const {}
+};
+
 /// Minimises `objective` (called with an empty gradient span) from `x`; on return `x` holds the
-/// best vertex. O(max_evaluations) evaluations, O(n^2) work per iteration besides them.
-template <class Objective>
+/// best vertex. `on_iteration(summary)` is called after every iteration, with the iteration and
+/// evaluation counts so far; the best vertex is then the best point evaluated so far (the
+/// method never gives it up), which lets a caller record what belongs to it. O(max_evaluations)
+/// evaluations, O(n^2) work per iteration besides them.
+template <class Objective, class IterationHook = NoIterationHook>
 [[nodiscard]] Status MinimizeNelderMead(Objective&& objective, const NelderMeadOptions& options,
                                         NelderMeadWorkspace& w, std::span<double> x,
-                                        OptimizerSummary* summary) {
+                                        OptimizerSummary* summary, IterationHook&& on_iteration = {}) {
   IRL_RETURN_IF_ERROR(options.Validate());
   const std::size_t n = x.size();
   if (n == 0) return Status::kInvalidArgument;
@@ -461,7 +473,13 @@ template <class Objective>
     IRL_RETURN_IF_ERROR(evaluate(v, &w.values[i]));
   }
   sum.termination = Termination::kIterationLimit;
+  int hooked = 0;  // iterations reported to on_iteration
   while (sum.evaluations < options.max_evaluations) {
+    if (sum.iterations > hooked) {
+      hooked = sum.iterations;
+      on_iteration(static_cast<const OptimizerSummary&>(sum));
+    }
+    if (options.max_iterations > 0 && sum.iterations >= options.max_iterations) break;
     if (options.deadline.Expired()) {
       sum.termination = Termination::kDeadline;
       break;
@@ -534,6 +552,7 @@ template <class Objective>
       IRL_RETURN_IF_ERROR(evaluate(v, &w.values[i]));
     }
   }
+  if (sum.iterations > hooked) on_iteration(static_cast<const OptimizerSummary&>(sum));
   std::size_t best = 0;
   for (std::size_t i = 1; i <= n; ++i) {
     if (w.values[i] < w.values[best]) best = i;

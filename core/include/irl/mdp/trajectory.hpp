@@ -108,6 +108,39 @@ class FixedTrajectories : public TrajectoryStorage {
   std::int32_t agents_[kMaxTrajectories]{};
 };
 
+/// Trajectory storage carved from an arena, for workspaces sized at run time.
+class ArenaTrajectories : public TrajectoryStorage {
+ public:
+  ArenaTrajectories() = default;
+
+  [[nodiscard]] static constexpr std::size_t Bytes(std::size_t trajectories, std::size_t steps) {
+    return ArenaBytes<Step>(steps) + ArenaBytes<std::int32_t>(trajectories + 1) +
+           ArenaBytes<std::int32_t>(trajectories);
+  }
+  /// Room for `trajectories` trajectories of `steps` steps in all.
+  [[nodiscard]] Status Create(Arena& arena, std::size_t trajectories, std::size_t steps) {
+    const std::span<Step> s = arena.Allocate<Step>(steps);
+    const std::span<std::int32_t> offsets = arena.Allocate<std::int32_t>(trajectories + 1);
+    const std::span<std::int32_t> agents = arena.Allocate<std::int32_t>(trajectories);
+    if (arena.failed()) return Status::kCapacityExceeded;
+    Attach(s, offsets, agents);
+    return Status::kOk;
+  }
+};
+
+/// Replaces the contents of `to` by the trajectories of `agent` in `from`, in order.
+/// O(steps of `from`).
+[[nodiscard]] inline Status CopyAgentTrajectories(const TrajectoryStorage& from, std::int32_t agent,
+                                                  TrajectoryStorage& to) {
+  to.Clear();
+  for (std::int32_t i = 0; i < from.size(); ++i) {
+    if (from.Agent(i) != agent) continue;
+    IRL_RETURN_IF_ERROR(to.Begin(agent));
+    for (const Step& x : from.Trajectory(i)) IRL_RETURN_IF_ERROR(to.Append(x));
+  }
+  return Status::kOk;
+}
+
 /// Whether any step of the set has its state or its action hidden. O(total steps).
 [[nodiscard]] inline bool HasHiddenSteps(const TrajectoryStorage& set) {
   for (std::int32_t i = 0; i < set.size(); ++i) {
