@@ -4,6 +4,6 @@ include(GNUInstallDirs)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_executable(irl irl/main.cpp irl/commands.cpp)
-target_link_libraries(irl PRIVATE irl_host nlohmann_json::nlohmann_json)
+target_link_libraries(irl PRIVATE irl_host irl_domains nlohmann_json::nlohmann_json)
 target_compile_options(irl PRIVATE ${IRL_WARNINGS} -Werror)
 install(TARGETS irl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -26,6 +26,7 @@ add_library(irl_host STATIC
   src/io_json.cpp
   src/io_csv.cpp
   src/lbfgs_m_step.cpp
+  src/io_interaction.cpp
   src/io_transition_features.cpp
   src/ceres_feature_solver.cpp
   src/sparse_evaluation.cpp

@@ -24,6 +24,8 @@
 #include "irl/host/learners.hpp"
 #include "irl/host/lbfgs_m_step.hpp"
 #include "irl/host/result.hpp"
+#include "irl/host/thread_pool.hpp"
+#include "irl/domains/patrol.hpp"
 #include "irl/irl.hpp"
 #include "irl/platform/clock.hpp"
 #include "progress.hpp"
@@ -346,9 +348,34 @@ void RunExample(const ExampleOptions& options) {
   Check(host::WriteMdpFile(mdp_path, mdp->view(), mdp->positions));
   Check(host::WriteWeightsFile(weights_path, weights));
   Check(host::WriteTextFile(features_path, host::ExampleTransitionFeaturesJson()));
+  // The patrol map of sections 7.2 and 7.3 with the hallway game of Table 6.1, for the
+  // multi-agent learners; the patrollers play (Sidestep, Stop) as in section 7.1.2.
+  const PatrolOptions patrol_options;
+  HostMdp patrol(PatrolOptions::sizes(), patrol_options.discount);
+  Expect(BuildPatrolMdp(patrol_options, patrol), "building the patrol MDP");
+  std::vector<double> patrol_weights(kPatrolFeatures);
+  Expect(PatrolTrueWeights(patrol_options, patrol_weights), "the patrol weights");
+  const PatrolInteraction game;
+  host::InteractionFile interaction;
+  interaction.agents = 2;
+  interaction.place.assign(game.place.begin(), game.place.end());
+  interaction.length = game.length;
+  interaction.completion = game.completion;
+  for (const char* name : PatrolInteraction::kNames) interaction.strategy_names.emplace_back(name);
+  interaction.strategy_offsets.assign(game.offsets.begin(), game.offsets.end());
+  interaction.strategy_actions.assign(game.actions.begin(), game.actions.end());
+  interaction.payoffs.assign(game.payoffs.begin(), game.payoffs.end());
+  interaction.equilibrium = {PatrolInteraction::kSidestep, PatrolInteraction::kStop};
+  const std::string patrol_path = (dir / "patrol_mdp.json").string();
+  const std::string patrol_weights_path = (dir / "patrol_weights.json").string();
+  const std::string interaction_path = (dir / "patrol_interaction.json").string();
+  Check(host::WriteMdpFile(patrol_path, patrol.view()));
+  Check(host::WriteWeightsFile(patrol_weights_path, patrol_weights));
+  Check(host::WriteTextFile(interaction_path, host::FormatInteraction(interaction)));
   const Progress progress("example", options.verbosity.quiet, 0.0);
   progress.Summary("wrote " + mdp_path + " (5 x 5 gridworld, 25 states, 4 actions, 3 features), " + weights_path +
-                   " and " + features_path);
+                   ", " + features_path + ", and the patrol of two interacting patrollers: " + patrol_path +
+                   " (124 states), " + patrol_weights_path + " and " + interaction_path);
 }
 
 namespace {
@@ -429,6 +456,9 @@ struct EmReporter {
 
 void RunLearn(const LearnOptions& options) {
   const host::LearnerEntry* learner = host::FindByName(host::kLearners, options.algorithm);
+  if (learner == nullptr && host::FindByName(host::kMultiLearners, options.algorithm) != nullptr) {
+    throw BadInput("--algorithm " + options.algorithm + ": learns several interacting agents; give --interaction");
+  }
   if (learner == nullptr) {
     throw BadInput("--algorithm: \"" + options.algorithm.substr(0, 40) + "\" is not one of " +
                    host::JoinedNamesOf(host::kLearners));
@@ -813,6 +843,266 @@ void RunLearnTransitions(const LearnTransitionsOptions& options) {
                    std::to_string(counts.successes) + " intended) in " + std::to_string(counts.constraints) +
                    " constraints; residual " + Number(summary.constraint_residual) + "; error model " +
                    std::string(host::NameOf(chosen)) + " (" + std::to_string(selection.unintended_transitions) + " unintended)");
+}
+
+}  // namespace irl::tools
+
+// ---- Several interacting agents (chapter 6) ------------------------------------------------------
+
+namespace irl::tools {
+namespace {
+
+/// The agents' MDPs: one --mdp per agent, or one for all.
+struct JointMdps {
+  std::vector<std::unique_ptr<HostMdp>> storage;
+  std::vector<MdpView> views;
+  std::vector<std::string> names;  ///< the path each agent's MDP came from
+};
+
+JointMdps LoadJointMdps(const std::vector<std::string>& paths, std::int32_t agents, const std::string& interaction) {
+  if (paths.size() != 1 && paths.size() != static_cast<std::size_t>(agents)) {
+    throw BadInput("--mdp: " + std::to_string(paths.size()) + " given; " + interaction + " has " +
+                   std::to_string(agents) + " agents (give one --mdp for all, or one per agent)");
+  }
+  JointMdps m;
+  for (const std::string& path : paths) m.storage.push_back(LoadMdp(path));
+  for (std::int32_t i = 0; i < agents; ++i) {
+    const std::size_t k = paths.size() == 1 ? 0 : static_cast<std::size_t>(i);
+    m.views.push_back(m.storage[k]->view());
+    m.names.push_back(paths[k]);
+  }
+  return m;
+}
+
+std::string JsonList(std::span<const double> values) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) text += (i > 0 ? ", " : "") + Number(values[i]);
+  return text + "]";
+}
+
+std::string JsonList(std::span<const std::int32_t> values) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) text += (i > 0 ? ", " : "") + std::to_string(values[i]);
+  return text + "]";
+}
+
+}  // namespace
+
+void RunSampleJoint(const SampleOptions& options) {
+  if (options.trajectories < 1) {
+    throw BadInput("--trajectories: " + std::to_string(options.trajectories) + " must be at least 1");
+  }
+  if (options.length < 1) throw BadInput("--length: " + std::to_string(options.length) + " must be at least 1");
+  Progress progress("sample", options.verbosity.quiet, options.verbosity.progress_interval);
+  const host::InteractionFile file = Take(host::ReadInteractionFile(options.interaction));
+  const std::int32_t n = file.agents;
+  const std::int64_t steps = static_cast<std::int64_t>(options.trajectories) * options.length * n;
+  if (steps > kMaxSampleSteps) {
+    throw BadInput("--trajectories x --length x agents: " + std::to_string(steps) + " steps exceed the limit of " +
+                   std::to_string(kMaxSampleSteps));
+  }
+  const JointMdps mdps = LoadJointMdps(options.mdps, n, options.interaction);
+  Check(host::CheckInteractionMatches(file, options.interaction, mdps.views, mdps.names));
+  if (file.equilibrium.empty()) {
+    throw BadInput(Error{options.interaction, "equilibrium",
+                         "missing; irl sample needs the strategy each agent plays at interactions"}
+                       .Message());
+  }
+  if (options.weights_files.size() != 1 && options.weights_files.size() != static_cast<std::size_t>(n)) {
+    throw BadInput("--weights: " + std::to_string(options.weights_files.size()) + " given; " + options.interaction +
+                   " has " + std::to_string(n) + " agents (give one --weights for all, or one per agent)");
+  }
+  if (options.expert != "optimal" && options.expert != "soft") {
+    throw BadInput("--expert: \"" + options.expert.substr(0, 40) + "\" is not one of optimal, soft");
+  }
+  const std::size_t states = static_cast<std::size_t>(mdps.views[0].num_states());
+  std::vector<std::uint8_t> hidden(states, 0);
+  for (const int s : options.hide_states) {
+    if (s < 0 || static_cast<std::size_t>(s) >= states) {
+      throw BadInput("--hidden-states: state " + std::to_string(s) + " is out of range; " + mdps.names[0] + " has " +
+                     std::to_string(states) + " states (0 to " + std::to_string(states - 1) + ")");
+    }
+    hidden[static_cast<std::size_t>(s)] = 1;
+  }
+  std::size_t bytes = 0;
+  for (const MdpView& m : mdps.views) bytes += SamplingWorkspace::Bytes(m.sizes);
+  HostArena memory(bytes);
+  std::vector<SamplingWorkspace> samplers(static_cast<std::size_t>(n));
+  for (std::int32_t i = 0; i < n; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    const MdpView& mdp = mdps.views[u];
+    const std::string& weights_path = options.weights_files[options.weights_files.size() == 1 ? 0 : u];
+    RequireDiscounted(mdp, mdps.names[u], "sample");
+    const std::vector<double> weights = LoadWeights(weights_path, mdp, mdps.names[u]);
+    const std::vector<double> reward = Reward(mdp, weights, weights_path);
+    std::vector<double> policy(mdp.sizes.rows());
+    if (options.expert == "soft") {
+      policy = SolveSoft(mdp, reward, weights_path).policy;
+    } else {
+      const HardSolution solution = SolveHard(mdp, reward, weights_path);
+      Expect(DeterministicToStochastic(mdp, solution.policy, policy), "converting the optimal policy");
+    }
+    Expect(samplers[u].Create(memory.arena(), mdp.sizes), "allocating the sampler");
+    Expect(PrepareSampling(mdp, policy, {}, samplers[u]), "preparing the sampler");
+  }
+  const InteractionModel model = file.model();
+  const JointAgents agents{mdps.views, samplers, file.equilibrium};
+  host::HostTrajectories trajectories(static_cast<std::size_t>(options.trajectories) * static_cast<std::size_t>(n),
+                                      static_cast<std::size_t>(steps));
+  std::vector<Step> scratch(static_cast<std::size_t>(n) * static_cast<std::size_t>(options.length));
+  Rng rng(options.seed);
+  Expect(SampleJointTrajectories(model, agents, options.trajectories, options.length, rng, scratch, trajectories),
+         "sampling");
+  std::int64_t interacting = 0;
+  std::vector<std::uint8_t> flags(static_cast<std::size_t>(trajectories.total_steps()));
+  Expect(MarkObservedInteractions(model, trajectories, flags), "finding the interactions");
+  for (const std::uint8_t f : flags) interacting += f;
+  Expect(OccludeStates(hidden, trajectories), "hiding states");
+  std::vector<std::int32_t> ids(static_cast<std::size_t>(trajectories.size()));
+  for (std::size_t k = 0; k < ids.size(); ++k) ids[k] = static_cast<std::int32_t>(k / static_cast<std::size_t>(n));
+  Emit(host::FormatDemonstrations(trajectories, ids), options.out);
+  progress.Summary(std::to_string(options.trajectories) + " joint trajectories of " + std::to_string(n) +
+                   " agents, at most " + std::to_string(options.length) + " steps each, from the " + options.expert +
+                   " experts; " + std::to_string(interacting) + " agent-steps in interactions; seed " +
+                   std::to_string(options.seed) + ", " + std::to_string(options.hide_states.size()) + " hidden states");
+}
+
+void RunLearnJoint(const LearnOptions& options) {
+  const host::MultiLearnerEntry* learner = host::FindByName(host::kMultiLearners, options.algorithm);
+  if (learner == nullptr) {
+    throw BadInput("--algorithm " + options.algorithm.substr(0, 40) + ": with --interaction the learner is one of " +
+                   host::JoinedNamesOf(host::kMultiLearners));
+  }
+  const auto refuse = [&](bool given, const std::string& flag) {
+    if (given) throw BadInput(flag + ": " + options.algorithm + " does not use it");
+  };
+  refuse(options.m_step_given, "--m-step");
+  refuse(options.restarts_given, "--restarts");
+  refuse(options.l2_given, "--l2");
+  refuse(options.sgd_policy_given, "--sgd-policy");
+  refuse(options.policy_given, "--policy");
+  if (options.trace && learner->interaction != InteractionHandling::kWeighted) {
+    throw BadInput("--trace: only mirl-star-int has an omega trace");
+  }
+  Progress progress("learn", options.verbosity.quiet, options.verbosity.progress_interval);
+  const host::InteractionFile file = Take(host::ReadInteractionFile(options.interaction));
+  const std::int32_t n = file.agents;
+  const auto width = static_cast<std::size_t>(n);
+  const JointMdps mdps = LoadJointMdps(options.mdps, n, options.interaction);
+  Check(host::CheckInteractionMatches(file, options.interaction, mdps.views, mdps.names));
+  for (std::size_t i = 0; i < width; ++i) RequireDiscounted(mdps.views[i], mdps.names[i], "learn");
+  AnnounceLargeFile(progress, options.demos);
+  const host::Demonstrations demos = Take(host::ReadDemonstrationsFile(options.demos));
+  Check(host::CheckDemonstrationsMatch(demos, options.demos, mdps.views[0], mdps.names[0]));
+  const std::unique_ptr<host::HostTrajectories> joint = Take(host::ArrangeJointTrajectories(demos, options.demos, n));
+  if (joint->size() == 0) throw BadInput(options.demos + ": no trajectories to learn from");
+  const InteractionModel model = file.model();
+
+  // The equilibria: the file's for mirl-star-ne, every pure one of the game for mirl-star-int.
+  std::vector<std::int32_t> equilibria;
+  if (learner->interaction == InteractionHandling::kKnownEquilibrium) {
+    if (file.equilibrium.empty()) {
+      throw BadInput(Error{options.interaction, "equilibrium", "missing; mirl-star-ne needs the equilibrium played"}
+                         .Message());
+    }
+    equilibria = file.equilibrium;
+  } else if (learner->interaction == InteractionHandling::kWeighted) {
+    std::int32_t count = 0;
+    const Status found = FindPureEquilibria(model.game, n, {}, &count);
+    if (found != Status::kOk && found != Status::kCapacityExceeded) {
+      throw BadInput(Error{options.interaction, "payoffs", std::string("the game cannot be solved: ") + StatusMessage(found)}
+                         .Message());
+    }
+    if (count == 0) {
+      throw BadInput(Error{options.interaction, "payoffs", "the game has no pure Nash equilibrium for mirl-star-int to weigh"}
+                         .Message());
+    }
+    equilibria.resize(static_cast<std::size_t>(count) * width);
+    Expect(FindPureEquilibria(model.game, n, equilibria, &count), "finding the equilibria");
+  }
+  const std::size_t states = static_cast<std::size_t>(mdps.views[0].num_states());
+  std::vector<std::uint8_t> observed;
+  if (options.hidden_states_given) {
+    observed.assign(width * states, 1);
+    for (const int s : options.hidden_states) {
+      if (s < 0 || static_cast<std::size_t>(s) >= states) {
+        throw BadInput("--hidden-states: state " + std::to_string(s) + " is out of range; " + mdps.names[0] + " has " +
+                       std::to_string(states) + " states (0 to " + std::to_string(states - 1) + ")");
+      }
+      for (std::size_t i = 0; i < width; ++i) observed[i * states + static_cast<std::size_t>(s)] = 0;
+    }
+  }
+
+  std::vector<MdpSizes> sizes;
+  for (const MdpView& m : mdps.views) sizes.push_back(m.sizes);
+  MirlStarCapacity capacity;
+  capacity.agents = n;
+  capacity.equilibria = std::max<std::int32_t>(1, static_cast<std::int32_t>(equilibria.size() / width));
+  capacity.trajectories = static_cast<std::size_t>(joint->size());
+  capacity.steps = static_cast<std::size_t>(joint->total_steps());
+  capacity.horizon = std::max(1, LongestTrajectory(*joint));
+  MirlStarOptions solver;
+  solver.interaction = learner->interaction;
+  capacity.trace_rows = options.trace ? solver.optimizer.max_evaluations : 0;
+  HostArena memory(MirlStarWorkspace::Bytes(sizes, capacity));
+  auto workspace = std::make_unique<MirlStarWorkspace>();
+  Expect(workspace->Create(memory.arena(), sizes, capacity), "allocating the learner");
+  host::ThreadPool pool(2);
+  solver.equilibria = equilibria;
+  solver.observed_states = observed;
+  solver.executor = pool.executor();
+  solver.seed = options.seed;
+  const Deadline deadline = progress.Watch(options.max_seconds);
+  solver.optimizer.deadline = deadline;
+  std::size_t features = 0;
+  for (const MdpView& m : mdps.views) features += static_cast<std::size_t>(m.num_features());
+  std::vector<double> weights(features, 0.0);
+  MirlStarSummary summary;
+  const std::uint64_t start = platform::NowNanoseconds();
+  progress.Report("learning " + std::to_string(n) + " agents from " + std::to_string(joint->size() / n) +
+                  " joint trajectories" +
+                  (equilibria.empty() ? std::string() : " with " + std::to_string(equilibria.size() / width) + " equilibria"));
+  Expect(SolveMirlStar(model, mdps.views, *joint, solver, *workspace, weights, &summary), options.algorithm);
+  const double seconds = platform::SecondsSince(start);
+
+  std::string text = "{\"algorithm\": \"" + options.algorithm + "\", \"agents\": [";
+  std::size_t offset = 0;
+  for (std::size_t i = 0; i < width; ++i) {
+    const auto f = static_cast<std::size_t>(mdps.views[i].num_features());
+    text += std::string(i > 0 ? ", " : "") + "{\"weights\": " + JsonList(std::span<const double>(weights).subspan(offset, f)) +
+            ", \"policy\": " + JsonList(workspace->policy(i)) + "}";
+    offset += f;
+  }
+  text += "]";
+  const std::size_t count = equilibria.size() / width;
+  if (learner->interaction == InteractionHandling::kWeighted) {
+    text += ", \"omega\": " + JsonList(workspace->best_omega.first(count)) + ", \"equilibria\": [";
+    for (std::size_t e = 0; e < count; ++e) {
+      text += (e > 0 ? ", " : "") + JsonList(std::span<const std::int32_t>(equilibria).subspan(e * width, width));
+    }
+    text += "], \"equilibrium\": " +
+            JsonList(std::span<const std::int32_t>(equilibria).subspan(static_cast<std::size_t>(summary.equilibrium) * width, width));
+  } else if (learner->interaction == InteractionHandling::kKnownEquilibrium) {
+    text += ", \"omega\": [1], \"equilibrium\": " + JsonList(equilibria);
+  } else {
+    text += ", \"omega\": null, \"equilibrium\": null";
+  }
+  if (options.trace) {
+    const auto rows = static_cast<std::size_t>(summary.trace_rows);
+    text += ", \"entropy_trace\": " + JsonList(workspace->entropy_trace.first(rows)) + ", \"omega_trace\": [";
+    for (std::size_t r = 0; r < rows; ++r) {
+      text += (r > 0 ? ", " : "") + JsonList(workspace->omega_trace.subspan(r * count, count));
+    }
+    text += "]";
+  }
+  text += ", \"termination\": \"" + std::string(TerminationName(summary.optimizer.termination)) +
+          "\", \"iterations\": " + std::to_string(summary.optimizer.iterations) +
+          ", \"evaluations\": " + std::to_string(summary.optimizer.evaluations) + ", \"objective\": " +
+          Number(summary.objective) + ", \"seed\": " + std::to_string(options.seed) + ", \"seconds\": " +
+          Number(std::round(seconds * 1000.0) / 1000.0) + ", \"version\": \"" + kVersion + "\"}\n";
+  Emit(text, options.out);
+  progress.Summary(options.algorithm + " " + TerminationName(summary.optimizer.termination) + " after " +
+                   std::to_string(summary.optimizer.iterations) + " iterations in " + Number(seconds) + " s");
 }
 
 }  // namespace irl::tools

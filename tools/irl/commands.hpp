@@ -54,7 +54,10 @@ struct SampleOptions {
   int length = 0;  ///< steps per trajectory at most: an episode ends at a terminal state
   std::uint64_t seed = 0;
   std::vector<int> hide_states;
-  std::string expert = "optimal";  ///< optimal (value iteration) or soft (irl solve --soft's policy)
+  std::string expert = "optimal";
+  std::string interaction;                ///< irl-interaction/1 file: sample joint demonstrations
+  std::vector<std::string> mdps;          ///< every --mdp (several only with --interaction)
+  std::vector<std::string> weights_files; ///< every --weights  ///< optimal (value iteration) or soft (irl solve --soft's policy)
 };
 
 struct EvaluateOptions {
@@ -88,6 +91,9 @@ struct LearnOptions {
   bool l2_given = false;           ///< --l2 was on the command line
   std::vector<int> hidden_states;  ///< where a hidden agent can be (Hidden Data EM); empty: anywhere
   std::string out;
+  std::string interaction;         ///< irl-interaction/1 file: learn the agents of joint demonstrations
+  std::vector<std::string> mdps;   ///< every --mdp (several only with --interaction)
+  bool trace = false;              ///< --trace: the omega trace of mirl-star-int
 };
 
 struct LearnTransitionsOptions {
@@ -118,6 +124,12 @@ void RunEvaluate(const EvaluateOptions& options);
 /// `irl learn`: {"weights": [...], "policy": [...], "termination": "...", "iterations": n,
 /// "seconds": t} of the chosen learner on a demonstrations file.
 void RunLearn(const LearnOptions& options);
+/// `irl sample --interaction`: joint demonstrations of several agents played with the file's
+/// equilibrium.
+void RunSampleJoint(const SampleOptions& options);
+/// `irl learn --interaction`: {"algorithm", "agents": [{"weights", "policy"}, ...], "omega",
+/// "equilibrium", ...} of mirl-star, mirl-star-ne or mirl-star-int on joint demonstrations.
+void RunLearnJoint(const LearnOptions& options);
 /// `irl learn-transitions`: {"probabilities": [...], "error_model": "...", "log_likelihoods":
 /// {...}, "constraints": n, "seconds": t} of the transition-feature probabilities learned from
 /// the observed steps (chapter 5), and optionally the MDP with the learned T (Eq. 5.6).

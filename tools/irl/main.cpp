@@ -78,8 +78,15 @@ int Run(int argc, char** argv) {
   irl::tools::SampleOptions sample;
   CLI::App* sample_cmd = app.add_subcommand(
       "sample", "Demonstrations CSV sampled from the optimal or the soft policy, with some states hidden.");
-  sample_cmd->add_option("--mdp", sample.mdp, "MDP file (irl-mdp/1 JSON)")->required();
-  sample_cmd->add_option("--weights", sample.weights, "true reward weights file")->required();
+  sample_cmd->add_option("--mdp", sample.mdps, "MDP file (irl-mdp/1 JSON); with --interaction one per agent, or one for all")
+      ->required()
+      ->allow_extra_args(false);
+  sample_cmd->add_option("--weights", sample.weights_files, "true reward weights file; with --interaction one per agent, or one for all")
+      ->required()
+      ->allow_extra_args(false);
+  sample_cmd->add_option("--interaction", sample.interaction,
+                         "interaction file (irl-interaction/1 JSON): sample joint trajectories of its agents, who play "
+                         "its equilibrium at interactions");
   sample_cmd->add_option("--trajectories", sample.trajectories, "number of trajectories (at least 1)")->required();
   sample_cmd->add_option("--length", sample.length,
                          "steps per trajectory (at least 1); an episode that reaches a terminal state ends there")
@@ -126,19 +133,32 @@ int Run(int argc, char** argv) {
   irl::tools::LearnOptions learn;
   CLI::App* learn_cmd = app.add_subcommand(
       "learn", "Learn reward weights from demonstrations (hidden steps are empty CSV cells).");
-  learn_cmd->add_option("--mdp", learn.mdp, "MDP file (irl-mdp/1 JSON); its reward is what is learned")->required();
-  learn_cmd->add_option("--demos", learn.demos, "demonstrations CSV (agent,traj,t,state,action); all agents' "
-                                                "trajectories are taken as one expert's")
+  learn_cmd->add_option("--mdp", learn.mdps, "MDP file (irl-mdp/1 JSON); its reward is what is learned; with "
+                                             "--interaction one per agent, or one for all")
+      ->required()
+      ->allow_extra_args(false);
+  learn_cmd->add_option("--demos", learn.demos, "demonstrations CSV (agent,traj,t,state,action); without --interaction "
+                                                "all agents' trajectories are taken as one expert's")
       ->required();
+  learn_cmd->add_option("--interaction", learn.interaction,
+                        "interaction file (irl-interaction/1 JSON): learn each of its agents from the joint "
+                        "trajectories (rows with the same traj), with mirl-star, mirl-star-ne or mirl-star-int");
+  learn_cmd->add_flag("--trace", learn.trace, "mirl-star-int: add the omega of each iteration and its entropy");
   // The choices and their descriptions come from the learner registry (irl/host/learners.hpp).
   std::string algorithm_help = "the learner:";
   for (const irl::host::LearnerEntry& e : irl::host::kLearners) {
     algorithm_help += std::string(" ") + std::string(e.name) + " (" + std::string(e.summary) + ");";
   }
+  algorithm_help += " with --interaction:";
+  for (const irl::host::MultiLearnerEntry& e : irl::host::kMultiLearners) {
+    algorithm_help += std::string(" ") + std::string(e.name) + " (" + std::string(e.summary) + ");";
+  }
   algorithm_help.back() = '.';
+  std::vector<std::string> algorithm_names = irl::host::NamesOf(irl::host::kLearners);
+  for (const std::string& name : irl::host::NamesOf(irl::host::kMultiLearners)) algorithm_names.push_back(name);
   learn_cmd->add_option("--algorithm", learn.algorithm, algorithm_help)
       ->required()
-      ->check(CLI::IsMember(irl::host::NamesOf(irl::host::kLearners)));
+      ->check(CLI::IsMember(algorithm_names));
   std::string m_step_help = "how the MaxEnt dual is minimised (maxent, maxent-drop; the hdem M-step):";
   for (const irl::host::MStepEntry& e : irl::host::kMSteps) {
     m_step_help += std::string(" ") + std::string(e.name) + " (" + std::string(e.summary) +
@@ -252,7 +272,16 @@ int Run(int argc, char** argv) {
   if (solve_cmd->parsed()) irl::tools::RunSolve(solve);
   if (sample_cmd->parsed()) {
     sample.seed = irl::tools::ParseSeed(seed);
-    irl::tools::RunSample(sample);
+    if (sample.interaction.empty()) {
+      if (sample.mdps.size() != 1 || sample.weights_files.size() != 1) {
+        throw irl::tools::BadInput("--mdp, --weights: give one of each (several only with --interaction)");
+      }
+      sample.mdp = sample.mdps[0];
+      sample.weights = sample.weights_files[0];
+      irl::tools::RunSample(sample);
+    } else {
+      irl::tools::RunSampleJoint(sample);
+    }
   }
   if (evaluate_cmd->parsed()) irl::tools::RunEvaluate(evaluate);
   if (learn_cmd->parsed()) {
@@ -264,7 +293,14 @@ int Run(int argc, char** argv) {
     learn.sgd_policy_given = learn_cmd->count("--sgd-policy") > 0;
     learn.seed_given = learn_cmd->count("--seed") > 0;
     learn.hidden_states_given = learn_cmd->count("--hidden-states") > 0;
-    irl::tools::RunLearn(learn);
+    if (learn.interaction.empty()) {
+      if (learn.mdps.size() != 1) throw irl::tools::BadInput("--mdp: give one (several only with --interaction)");
+      if (learn.trace) throw irl::tools::BadInput("--trace: only mirl-star-int, with --interaction, has a trace");
+      learn.mdp = learn.mdps[0];
+      irl::tools::RunLearn(learn);
+    } else {
+      irl::tools::RunLearnJoint(learn);
+    }
   }
   if (transitions_cmd->parsed()) irl::tools::RunLearnTransitions(transitions);
   if (example_cmd->parsed()) irl::tools::RunExample(example);

@@ -104,6 +104,7 @@
 #include "irl/core/math.hpp"
 #include "irl/core/status.hpp"
 #include "irl/mdp/mdp.hpp"
+#include "irl/multi/interaction.hpp"
 
 namespace irl {
 
@@ -564,5 +565,50 @@ inline constexpr std::int32_t kPatrolFeaturePrograms = 3;
   }
   return 0;
 }
+
+/// The hallway interaction of Table 6.1 on this map (sections 6.1.1, 7.1.2): two patrollers
+/// interact when they are in the same cell or swap cells (place = cell), for 3 steps, and a move
+/// during an interaction completes with probability 0.33 (section 6.3). The strategies, as
+/// sequences of this MDP's actions: Sidestep [Forward] (squeezing past slowly), Turn left
+/// [Left, Forward], Turn right [Right, Forward], Turn around [Left, Left, Forward] and Stop [Stop],
+/// with Table 6.1's payoffs, whose pure equilibria are (Sidestep, Sidestep), (Sidestep, Turn
+/// around), (Sidestep, Stop), (Turn around, Sidestep) and (Stop, Sidestep). Section 7.1.2 says
+/// the patrollers play (Sidestep, Stop). The strategies' action sequences are chosen here: the
+/// dissertation names the behaviours without saying how each maps onto the patrol actions.
+struct PatrolInteraction {
+  static constexpr std::int32_t kSidestep = 0;
+  static constexpr std::int32_t kTurnLeft = 1;
+  static constexpr std::int32_t kTurnRight = 2;
+  static constexpr std::int32_t kTurnAround = 3;
+  static constexpr std::int32_t kStop = 4;
+  static constexpr std::array<const char*, 5> kNames = {"Sidestep", "Turn left", "Turn right", "Turn around", "Stop"};
+
+  std::array<std::int32_t, kPatrolStates> place{};
+  std::array<std::int32_t, 6> offsets{0, 1, 3, 5, 8, 9};
+  std::array<std::int32_t, 9> actions{0, 1, 0, 2, 0, 1, 1, 0, 3};
+  std::array<double, 50> payoffs{5, 5, 5, 1, 5, 1, 5, 5, 5, 5,  //
+                                 1, 5, 1, 1, 1, 1, 1, 2, 1, 0,  //
+                                 1, 5, 1, 1, 1, 1, 1, 2, 1, 0,  //
+                                 5, 5, 2, 1, 2, 1, 2, 2, 2, 0,  //
+                                 5, 5, 0, 1, 0, 1, 0, 2, 0, 0};
+  std::int32_t length = 3;
+  double completion = 0.33;
+
+  constexpr PatrolInteraction() {
+    for (std::int32_t s = 0; s < kPatrolStates; ++s) place[static_cast<std::size_t>(s)] = s / kPatrolHeadings;
+  }
+  /// The model for `agents` patrollers (every pair plays the game); a view of this object.
+  [[nodiscard]] InteractionModel model(std::int32_t agents = 2) const {
+    InteractionModel m;
+    m.agents = agents;
+    m.place = place;
+    m.length = length;
+    m.completion = completion;
+    m.strategy_offsets = offsets;
+    m.strategy_actions = actions;
+    m.game = InteractionGame{5, payoffs};
+    return m;
+  }
+};
 
 }  // namespace irl

@@ -24,6 +24,7 @@
 #include "irl/host/result.hpp"
 #include "irl/mdp/mdp.hpp"
 #include "irl/mdp/trajectory.hpp"
+#include "irl/multi/interaction.hpp"
 
 namespace irl::host {
 
@@ -150,6 +151,49 @@ struct Demonstrations {
 [[nodiscard]] Result<void> WriteDemonstrationsFile(const std::string& path,
                                                    const TrajectoryStorage& trajectories,
                                                    std::span<const std::int32_t> trajectory_ids = {});
+
+// ---- Interactions (chapter 6) -----------------------------------------------------------------
+
+/// An interaction file (format "irl-interaction/1"): the model of irl/multi/interaction.hpp.
+struct InteractionFile {
+  std::int32_t agents = 2;
+  std::vector<std::int32_t> place;  ///< one per MDP state
+  std::int32_t length = 3;          ///< default 3 (section 7.1.2)
+  double completion = 0.33;         ///< iota, default 0.33 (section 6.3)
+  std::vector<std::string> strategy_names;
+  std::vector<std::int32_t> strategy_offsets;  ///< strategies + 1
+  std::vector<std::int32_t> strategy_actions;
+  std::vector<double> payoffs;  ///< strategies^2 * 2: [(i * n + j) * 2 + player]
+  std::vector<std::int32_t> equilibrium;  ///< empty, or one strategy per agent
+
+  /// A view of the file's data; valid while the file lives.
+  [[nodiscard]] InteractionModel model() const;
+};
+
+/// Reads interaction JSON: `{"format": "irl-interaction/1", "agents": N, "place": [...],
+/// "length": L, "completion": iota, "strategies": [{"name": ..., "actions": [...]}, ...],
+/// "payoffs": [[[u_row, u_col], ...], ...], "equilibrium": [k_0, ...], "description": ...}`.
+/// Checks the format, 2 to kMaxAgents agents, non-negative places, length >= 1 (default 3),
+/// completion in (0, 1] (default 0.33), 1 to 64 uniquely named strategies of at least one
+/// non-negative action each, an n x n table of [u_row, u_column] pairs of finite numbers, and an
+/// equilibrium of one strategy index per agent. Unknown keys are rejected.
+[[nodiscard]] Result<InteractionFile> ParseInteraction(std::string_view text, std::string_view name);
+/// ReadTextFile + ParseInteraction.
+[[nodiscard]] Result<InteractionFile> ReadInteractionFile(const std::string& path);
+/// Fails unless the file fits the agents' MDPs (one each, named by mdp_names): one place per
+/// state, the same actions, every strategy action in range and applicable in every
+/// non-terminal state.
+[[nodiscard]] Result<void> CheckInteractionMatches(const InteractionFile& file, std::string_view name,
+                                                   std::span<const MdpView> mdps,
+                                                   std::span<const std::string> mdp_names);
+/// The interaction JSON of `file`, which ParseInteraction reads back to the same file.
+[[nodiscard]] std::string FormatInteraction(const InteractionFile& file);
+
+/// The demonstrations in the joint layout of irl/multi/interaction.hpp: the rows with the same
+/// `traj` form one joint trajectory, ordered by traj id, its parts by agent. Fails (naming the
+/// file `name`) on an agent number >= agents, or a traj without rows for some agent.
+[[nodiscard]] Result<std::unique_ptr<HostTrajectories>> ArrangeJointTrajectories(
+    const Demonstrations& demonstrations, std::string_view name, std::int32_t agents);
 
 // ---- Transition features ---------------------------------------------------------------------
 

@@ -16,6 +16,7 @@
 #include "irl/learning/demonstrations.hpp"
 #include "irl/learning/hidden_data_em.hpp"
 #include "irl/learning/maxent.hpp"
+#include "irl/multi/mirl_star.hpp"
 
 namespace irl::host {
 
@@ -71,6 +72,21 @@ inline constexpr LearnerEntry kLearners[] = {
      GibbsSampler::kBlocked, 0, "Hidden Data EM, blocked Gibbs E-step (a step's state and action together)"},
     {"hdem-blocked-3", LearnerFamily::kHiddenDataEm, HiddenSteps::kDropHidden, EStepMethod::kGibbs,
      GibbsSampler::kMultiStepBlocked, 3, "Hidden Data EM, blocked Gibbs E-step over three steps at a time"},
+};
+
+/// One learner of several interacting experts (`irl learn --interaction`, chapter 6).
+struct MultiLearnerEntry {
+  std::string_view name;
+  InteractionHandling interaction;
+  std::string_view summary;
+};
+
+inline constexpr MultiLearnerEntry kMultiLearners[] = {
+    {"mirl-star", InteractionHandling::kIgnore, "mIRL*: IRL* for each agent, interactions not modelled (section 6.1)"},
+    {"mirl-star-ne", InteractionHandling::kKnownEquilibrium,
+     "mIRL*+ne: the interaction file's equilibrium overrides the policies at interactions (section 6.1.1)"},
+    {"mirl-star-int", InteractionHandling::kWeighted,
+     "mIRL*+Int: every pure equilibrium of the game, weighted by omega (section 6.1.2)"},
 };
 
 /// One M-step (for kMaxEnt: the optimiser of the dual).

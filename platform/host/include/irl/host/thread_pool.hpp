@@ -4,12 +4,15 @@
 /// default is two workers. Tasks are run in submission order by whichever worker is free.
 
 #include <condition_variable>
+#include <cstdint>
 #include <cstddef>
 #include <functional>
 #include <mutex>
 #include <queue>
 #include <thread>
 #include <vector>
+
+#include "irl/multi/mirl_star.hpp"
 
 namespace irl::host {
 
@@ -30,6 +33,15 @@ class ThreadPool {
   void ParallelFor(std::size_t count, const std::function<void(std::size_t)>& body);
 
   [[nodiscard]] std::size_t size() const { return workers_.size(); }
+
+  /// An executor for the core's parallel work (irl::ParallelExecutor) that runs on this pool.
+  [[nodiscard]] ParallelExecutor executor() {
+    return ParallelExecutor{this, [](void* pool, std::int32_t count, void* task, void (*body)(void*, std::int32_t)) {
+                              static_cast<ThreadPool*>(pool)->ParallelFor(
+                                  static_cast<std::size_t>(count),
+                                  [&](std::size_t i) { body(task, static_cast<std::int32_t>(i)); });
+                            }};
+  }
 
  private:
   void Run();
