@@ -3,7 +3,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 irl_add_test(NAME irl_host_io_test
   SOURCES host_mdp_test.cpp mdp_io_test.cpp weights_policy_io_test.cpp demonstrations_io_test.cpp
-          transition_features_io_test.cpp sparse_evaluation_test.cpp
+          transition_features_io_test.cpp sparse_evaluation_test.cpp interaction_io_test.cpp
   LIBS irl_host irl_domains)
 
 irl_add_test(NAME irl_program_test SOURCES irl_program_test.cpp LIBS irl_host irl_domains nlohmann_json::nlohmann_json)
