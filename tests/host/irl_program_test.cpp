@@ -469,7 +469,7 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
       {"teach", "irl: unknown subcommand \"teach\"; expected solve, sample, evaluate, learn, learn-transitions or example (see irl --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm magic",
        "irl: --algorithm: magic not in {maxent,maxent-drop,irl-star,hdem-enumerate,hdem-exact,hdem-gibbs,"
-       "hdem-blocked,hdem-blocked-3} (see irl learn --help)"},
+       "hdem-blocked,hdem-blocked-3,mirl-star,mirl-star-ne,mirl-star-int} (see irl learn --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --m-step newton",
        "irl: --m-step: newton not in {lbfgs,lbfgs-ceres,aeg,sgd,sgd-approx,sgd-empirical} (see irl learn --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step sgd",

@@ -1102,7 +1102,8 @@ void RunLearnJoint(const LearnOptions& options) {
           Number(std::round(seconds * 1000.0) / 1000.0) + ", \"version\": \"" + kVersion + "\"}\n";
   Emit(text, options.out);
   progress.Summary(options.algorithm + " " + TerminationName(summary.optimizer.termination) + " after " +
-                   std::to_string(summary.optimizer.iterations) + " iterations in " + Number(seconds) + " s");
+                   std::to_string(summary.optimizer.iterations) + " iterations in " +
+                   Number(std::round(seconds * 1000.0) / 1000.0) + " s");
 }
 
 }  // namespace irl::tools

@@ -178,7 +178,7 @@ int Run(int argc, char** argv) {
                         "of memory instead of L x S x A); maxent, maxent-drop and the hdem algorithms (whose sgd "
                         "M-steps then use the stationary policy too); irl-star is stationary");
   std::string learn_seed = "1";
-  learn_cmd->add_option("--seed", learn_seed, "seed of the random starting weights and of the Gibbs chains (default 1)");
+  learn_cmd->add_option("--seed", learn_seed, "seed of the random starting weights and of the Gibbs chains; with --interaction, of the joint projections (default 1)");
   learn_cmd->add_option("--max-seconds", learn.max_seconds,
                         "stop at this time and return the best weights so far (termination \"deadline\"); 0: no limit");
   learn_cmd->add_option("--restarts", learn.restarts, "Hidden Data EM runs from random weights; the highest-entropy is kept");
@@ -241,7 +241,9 @@ int Run(int argc, char** argv) {
   CLI::App* example_cmd = app.add_subcommand(
       "example", "Write the built-in example, a 5 x 5 gridworld with a goal and hazards, as "
                  "DIR/mdp.json, DIR/weights.json (the true reward) and DIR/features.json (its transition "
-                 "features, for learn-transitions).");
+                 "features, for learn-transitions); and the patrol map of two interacting patrollers as "
+                 "DIR/patrol_mdp.json, DIR/patrol_weights.json and DIR/patrol_interaction.json (the hallway "
+                 "game of Table 6.1), for learn --interaction.");
   example_cmd->add_option("--out", example.out, "directory to write to (created if missing)")->required();
   AddVerbosity(example_cmd, example.verbosity, false);
   example_cmd->footer(std::string("Example:\n") + kExampleSetup +
