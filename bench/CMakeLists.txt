@@ -20,3 +20,6 @@ irl_add_benchmark(dynamics_benchmark dynamics/dynamics_benchmark.cpp)
 irl_add_benchmark(lbfgs_benchmark learning/lbfgs_benchmark.cpp)
 target_link_libraries(lbfgs_benchmark PRIVATE irl_host)
 add_subdirectory(experiments)
+# mIRL*+Int on the patrol map, through the experiments' trial (bench/experiments).
+irl_add_benchmark(multi_benchmark learning/multi_benchmark.cpp)
+target_link_libraries(multi_benchmark PRIVATE irl_experiments)

@@ -410,6 +410,96 @@ bool MakePatrolWheelSweep(const ExperimentInfo& info, const Flags& flags, Sweep*
   return true;
 }
 
+/// r10 and r11: interacting patrollers by observability; r10 records each method's LBA, r11
+/// mirl-star-int's omega entropy after each of its Nelder-Mead iterations. r12: solve time by
+/// the number of patrollers.
+bool MakeMultiPatrolSweep(const ExperimentInfo& info, const Flags& flags, int which, Sweep* sweep, std::string* error) {
+  int trials = 0;
+  std::uint64_t seed = 0;
+  if (!TrialCounts(info, flags, &trials, &seed, error)) return false;
+  MultiPatrolTrial base;
+  base.trajectories = static_cast<int>(flags.Int("trajectories", base.trajectories, 1, 8, error));
+  base.length = static_cast<int>(flags.Int("length", base.length, 2, 400, error));
+  base.max_iterations = static_cast<int>(flags.Int("iterations", base.max_iterations, 1, 4000, error));
+  base.rollouts = static_cast<int>(flags.Int("rollouts", base.rollouts, 1, 1000, error));
+  base.threads = static_cast<int>(flags.Int("learner-threads", base.threads, 1, 16, error));
+  const std::vector<double> levels =
+      flags.DoubleList("points", {0.14, 0.29, 0.48, 0.71, 1.0}, 0.0, 1.0, error);
+  const std::vector<int> agent_counts = flags.IntList("agents", {2, 3, 4}, 2, 4, error);
+  if (!error->empty()) return false;
+  sweep->name = info.name;
+  sweep->config = "trajectories=" + std::to_string(base.trajectories) + ";length=" + std::to_string(base.length) +
+                  ";iterations=" + std::to_string(base.max_iterations) + ";rollouts=" + std::to_string(base.rollouts) +
+                  ";learner_threads=" + std::to_string(base.threads) + ";equilibrium=" + std::to_string(base.equilibrium);
+  std::vector<std::vector<std::string>> keys;
+  if (which == 12) {
+    sweep->description = "mIRL*+Int on the 124-state patrol map with 2 to 4 patrollers playing the hallway game of "
+                         "Table 6.1, observability 0.48: solve time (section 7.1.6, Fig. 7.9)";
+    sweep->point_columns = {"agents"};
+    sweep->result_columns = {"status", "equilibria", "seconds", "iterations", "evaluations", "lba", "identified"};
+    for (const int a : agent_counts) keys.push_back({FormatInt(a)});
+  } else {
+    sweep->description = std::string("two patrollers on the 124-state patrol map playing (Sidestep, Stop) of Table "
+                                     "6.1, the observer seeing the cells nearest the centre; ") +
+                         (which == 10 ? "LBA of mIRL*, mIRL*+ne and mIRL*+Int (section 7.1.3, Fig. 7.4)"
+                                      : "entropy of mIRL*+Int's omega after each Nelder-Mead iteration (section "
+                                        "7.1.5, Fig. 7.8)");
+    sweep->point_columns = {"observability"};
+    if (which == 10) {
+      sweep->result_columns = {"status", "visible_cells", "interacting_steps", "observed_interacting",
+                               "mirl_star_lba", "mirl_star_ne_lba", "mirl_star_int_lba", "identified",
+                               "omega_true", "mirl_star_seconds", "mirl_star_ne_seconds", "mirl_star_int_seconds"};
+    } else {
+      sweep->result_columns = {"status", "visible_cells", "identified", "iterations"};
+      for (int k = 1; k <= base.max_iterations; ++k) sweep->result_columns.push_back("entropy_" + std::to_string(k));
+    }
+    for (const double p : levels) keys.push_back({FormatDouble(p)});
+  }
+  sweep->trials = Interleave(keys, trials, seed);
+  sweep->run = [base, which](const TrialKey& key) {
+    MultiPatrolTrial setup = base;
+    if (which == 12) {
+      setup.agents = std::stoi(key.point[0]);
+      setup.observability = 0.48;
+      setup.run_plain = false;
+      setup.run_known = false;
+    } else {
+      setup.observability = std::stod(key.point[0]);
+      setup.run_plain = which == 10;
+      setup.run_known = which == 10;
+    }
+    const MultiPatrolOutcome o = RunMultiPatrolTrial(setup, key.seed);
+    const MultiPatrolMethod& w = o.weighted;
+    const Status status = o.status != Status::kOk ? o.status
+                          : o.plain.status != Status::kOk ? o.plain.status
+                          : o.known.status != Status::kOk ? o.known.status
+                                                          : w.status;
+    const std::string identified =
+        w.equilibrium < 0 ? std::string() : FormatInt(w.equilibrium == setup.equilibrium % std::max(o.equilibria, 1) ? 1 : 0);
+    if (which == 12) {
+      return std::vector<std::string>{StatusField(status), FormatInt(o.equilibria), FormatDouble(w.seconds),
+                                      FormatInt(w.iterations), FormatInt(w.evaluations), FormatDouble(w.lba),
+                                      identified};
+    }
+    if (which == 10) {
+      return std::vector<std::string>{StatusField(status),        FormatInt(o.visible_cells),
+                                      FormatInt(o.interacting_steps), FormatInt(o.observed_interacting),
+                                      FormatDouble(o.plain.lba),  FormatDouble(o.known.lba),
+                                      FormatDouble(w.lba),        identified,
+                                      FormatDouble(w.omega_true), FormatDouble(o.plain.seconds),
+                                      FormatDouble(o.known.seconds), FormatDouble(w.seconds)};
+    }
+    std::vector<std::string> fields = {StatusField(status), FormatInt(o.visible_cells), identified,
+                                       FormatInt(w.iterations)};
+    for (int k = 0; k < setup.max_iterations; ++k) {
+      fields.push_back(static_cast<std::size_t>(k) < w.entropy.size() ? FormatDouble(w.entropy[static_cast<std::size_t>(k)])
+                                                                      : std::string());
+    }
+    return fields;
+  };
+  return true;
+}
+
 bool MakeSolverAgreementSweep(const ExperimentInfo& info, const Flags& flags, Sweep* sweep, std::string* error) {
   int trials = 0;
   std::uint64_t seed = 0;
@@ -540,6 +630,15 @@ const std::vector<ExperimentInfo>& Experiments() {
        "--sgd-visitation recursive|carried"},
       {"r16", "Fig. 7.17", 100, 1000,
        "--trajectories N, --length L, --damaged-wheel P (J's left wheel), --first-visible-cell C (covers R17)"},
+      {"r10", "Fig. 7.4", 30, 200,
+       "--points P,P,... (observabilities), --trajectories N, --length L, --iterations K (Nelder-Mead), "
+       "--rollouts R, --learner-threads T (the learner's own pool, besides --threads trials at once)"},
+      {"r11", "Fig. 7.8", 30, 30,
+       "--points P,P,... (observabilities), --trajectories N, --length L, --iterations K (Nelder-Mead), "
+       "--rollouts R, --learner-threads T (the learner's own pool, besides --threads trials at once)"},
+      {"r12", "Fig. 7.9", 10, 10,
+       "--agents N,N,... (2 to 4), --trajectories N, --length L, --iterations K (Nelder-Mead), --rollouts R, "
+       "--learner-threads T (time with --threads 1 --learner-threads 2)"},
       {"r18", "Fig. 7.19", 1110, 1110, "--trajectories N, --length L, --repeats K (solves timed per trial)"},
       {"l2", "defaults", 50, 200,
        "--points X,X,... (L2 prior precisions, default 0,0.01,0.1,0.3,1,3,10), --restarts R,R,... (Hidden Data "
@@ -556,7 +655,8 @@ const std::vector<std::string>& ExtraValueFlags() {
                                                  "irl-star-evaluations", "irl-star-start",
                                                  "sgd-iterations", "sgd-policy",      "sgd-visitation",
                                                  "damaged-wheel", "first-visible-cell", "repeats",
-                                                 "restarts",      "occluded-states"};
+                                                 "restarts",      "occluded-states", "iterations",
+                                                 "rollouts",      "learner-threads", "agents"};
   return flags;
 }
 
@@ -590,6 +690,9 @@ bool MakeSweep(const std::string& name, const Flags& flags, Sweep* sweep, std::s
   if (name == "r9") return MakeMStepSweep(*info, flags, true, sweep, error);
   if (name == "r16") return MakePatrolWheelSweep(*info, flags, sweep, error);
   if (name == "r18") return MakeSolverAgreementSweep(*info, flags, sweep, error);
+  if (name == "r10") return MakeMultiPatrolSweep(*info, flags, 10, sweep, error);
+  if (name == "r11") return MakeMultiPatrolSweep(*info, flags, 11, sweep, error);
+  if (name == "r12") return MakeMultiPatrolSweep(*info, flags, 12, sweep, error);
   if (name == "l2") return MakeL2Sweep(*info, flags, sweep, error);
   return MakeBallSortingSweep(*info, flags, sweep, error);
 }

@@ -12,6 +12,7 @@ add_library(irl_experiments STATIC
   ${CMAKE_CURRENT_LIST_DIR}/trials_ball_sorting.cpp
   ${CMAKE_CURRENT_LIST_DIR}/trials_m_step.cpp
   ${CMAKE_CURRENT_LIST_DIR}/trials_patrol.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/trials_multi.cpp
   ${CMAKE_CURRENT_LIST_DIR}/statistics.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sweeps.cpp)
 target_include_directories(irl_experiments PUBLIC ${CMAKE_CURRENT_LIST_DIR})

@@ -19,6 +19,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -433,5 +434,57 @@ struct SolverAgreementOutcome {
 /// "4", "124", "496": the number of feature sets of a program.
 [[nodiscard]] std::string FeatureProgramName(PatrolFeatureProgram program);
 [[nodiscard]] bool ParseFeatureProgram(const std::string& name, PatrolFeatureProgram* program);
+
+// ---------------------------------------------------------------------------------------------
+// R10, R11, R12: interacting patrollers (sections 7.1.3, 7.1.5, 7.1.6; Figs. 7.4, 7.8, 7.9)
+// ---------------------------------------------------------------------------------------------
+
+/// `agents` patrollers on the 124-state patrol map (PatrolOptions defaults, true weights, uniform
+/// random start) play the hallway game of Table 6.1 (PatrolInteraction) with the pure
+/// equilibrium `equilibrium` of FindPureEquilibria's list (for two agents index 2 is (Sidestep,
+/// Stop), the one of section 7.1.2); `trajectories` joint trajectories of `length` steps. The
+/// observer sees the round(observability x 31) cells nearest the centre cell along the hallway
+/// (all 31 at 1); elsewhere states and actions are hidden. Each method learns with Nelder-Mead
+/// from zero weights, limited to `max_iterations` iterations (125 in section 7.1.5), with
+/// `rollouts` joint episodes per projection, on `threads` threads.
+struct MultiPatrolTrial {
+  int agents = 2;
+  double observability = 0.5;
+  int trajectories = 1;
+  int length = 180;
+  int equilibrium = 2;
+  int max_iterations = 125;
+  int rollouts = 16;
+  int threads = 1;  ///< the learner's pool; the sweeps already run trials on both cores
+  bool run_plain = true;  ///< mirl-star
+  bool run_known = true;  ///< mirl-star-ne
+  bool run_int = true;    ///< mirl-star-int
+};
+
+/// One method's result: mean LBA over the agents, time, and for mirl-star-int the equilibrium
+/// found and the entropy of omega after each iteration.
+struct MultiPatrolMethod {
+  Status status = Status::kOk;
+  double lba = std::numeric_limits<double>::quiet_NaN();
+  double seconds = 0.0;
+  int iterations = 0;
+  int evaluations = 0;
+  int equilibrium = -1;   ///< index into the equilibria (mirl-star-int)
+  double omega_true = std::numeric_limits<double>::quiet_NaN();  ///< omega of the generating equilibrium (mirl-star-int)
+  std::vector<double> entropy;  ///< per iteration (mirl-star-int)
+};
+
+struct MultiPatrolOutcome {
+  Status status = Status::kOk;
+  int equilibria = 0;          ///< pure equilibria of the game for this many agents
+  int interacting_steps = 0;   ///< agent-steps in interactions, all of them
+  int observed_interacting = 0;  ///< of which the observer saw as interacting
+  int visible_cells = 0;
+  MultiPatrolMethod plain{};   ///< mirl-star
+  MultiPatrolMethod known{};   ///< mirl-star-ne
+  MultiPatrolMethod weighted{};  ///< mirl-star-int
+};
+
+[[nodiscard]] MultiPatrolOutcome RunMultiPatrolTrial(const MultiPatrolTrial& setup, std::uint64_t seed);
 
 }  // namespace irl::experiments

@@ -254,8 +254,11 @@ inline void WeightOffsets(std::span<const MdpView> mdps, std::size_t* offsets) {
                                           std::span<const double> weights, MirlStarWorkspace& w) {
   IrlStarWorkspace& a = w.agent[agent];
   IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, a.reward));
-  IRL_RETURN_IF_ERROR(SolveValueIteration(mdp, a.reward, options.value_iteration, a.value_iteration, a.values,
-                                          a.policy, nullptr));
+  // Warm-started from the last evaluation's values (zero at the first): Nelder-Mead's points
+  // lie close together, so this takes a fraction of the sweeps of a cold start.
+  ValueIterationOptions vi = options.value_iteration;
+  vi.warm_start = true;
+  IRL_RETURN_IF_ERROR(SolveValueIteration(mdp, a.reward, vi, a.value_iteration, a.values, a.policy, nullptr));
   IRL_RETURN_IF_ERROR(ComputeQValues(mdp, a.reward, a.values, a.q));
   double qv = 0.0;
   std::size_t k = 0;
