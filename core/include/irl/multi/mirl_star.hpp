@@ -27,8 +27,9 @@
 ///    entropy (the trace of section 7.1.5).
 ///
 /// The projections use common random numbers: equilibrium e's rollouts draw from a generator
-/// seeded with (seed, e) afresh at each evaluation, so the objective is a deterministic function
-/// of the weights, as Nelder-Mead needs. The per-agent and per-equilibrium work of an evaluation
+/// seeded with (seed, e) afresh at each evaluation, and value iteration starts cold at every
+/// evaluation (a warm start would break ties between equally good actions by the path taken),
+/// so the objective is a deterministic function of the weights, as Nelder-Mead needs. The per-agent and per-equilibrium work of an evaluation
 /// goes through `ParallelExecutor` (the host's thread pool; in sequence when none is given), and
 /// every task writes only its own slot, so results are bit-identical however it is run.
 
@@ -254,11 +255,8 @@ inline void WeightOffsets(std::span<const MdpView> mdps, std::size_t* offsets) {
                                           std::span<const double> weights, MirlStarWorkspace& w) {
   IrlStarWorkspace& a = w.agent[agent];
   IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, a.reward));
-  // Warm-started from the last evaluation's values (zero at the first): Nelder-Mead's points
-  // lie close together, so this takes a fraction of the sweeps of a cold start.
-  ValueIterationOptions vi = options.value_iteration;
-  vi.warm_start = true;
-  IRL_RETURN_IF_ERROR(SolveValueIteration(mdp, a.reward, vi, a.value_iteration, a.values, a.policy, nullptr));
+  IRL_RETURN_IF_ERROR(SolveValueIteration(mdp, a.reward, options.value_iteration, a.value_iteration, a.values,
+                                          a.policy, nullptr));
   IRL_RETURN_IF_ERROR(ComputeQValues(mdp, a.reward, a.values, a.q));
   double qv = 0.0;
   std::size_t k = 0;
