@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Draws the figure of one experiment sweep (R1-R9, R16-R18 of docs/gallery/README.md, and l2) from its CSV.
+"""Draws the figure of one experiment sweep (R1-R12, R16-R18 of docs/gallery/README.md, and l2) from its CSV.
 
     python3 tools/plot_experiment.py build/host-release/experiments/r1.csv --out docs/gallery/r1.png
 
@@ -8,7 +8,11 @@ config column), so a renamed file still plots. Points are means over the trials 
 with status "ok", with error bars of one standard deviation, as in the dissertation's figures;
 R6 uses a logarithmic time axis as Fig. 4.6 does,
 R8 a logarithmic ILE axis as Fig. 7.13 does; R9 draws time against trajectory length with a
-least-squares line per M-step, to show how linear it is. R16 (covering R17) draws the learned
+least-squares line per M-step, to show how linear it is. R10 draws the LBA of mIRL*, mIRL*+ne and
+mIRL*+Int against the observability with paired t-tests of mIRL*+Int against mIRL* (Fig. 7.4); R11
+the entropy of mIRL*+Int's omega after each Nelder-Mead iteration, one band per observability,
+against ln 5 (Fig. 7.8); R12 mIRL*+Int's solve time and the game's equilibria against the number
+of patrollers (Fig. 7.9). R16 (covering R17) draws the learned
 transition-feature probabilities of both patrollers with the two-tailed t-tests of left against
 right wheel; R18 the agreement of the exact and Bernstein solvers and their solve times, log-log
 as Fig. 7.19; l2 the mean ILE of each learner against the L2 weight (log axis, 0 at its left edge),
@@ -128,6 +132,12 @@ def config_value(rows, key):
 
 def detect(columns, rows):
     cols = set(columns)
+    if "mirl_star_int_lba" in cols:
+        return "r10"
+    if "observability" in cols and "entropy_1" in cols:
+        return "r11"
+    if "agents" in cols and "equilibria" in cols:
+        return "r12"
     if "second_seed_same_policy" in cols:
         return "l2"
     if "j_left_wheel" in cols:
@@ -147,7 +157,7 @@ def detect(columns, rows):
         return "r7"
     if "trajectories" in cols and "ile" in cols:
         return "r1"
-    raise BadInput("the columns %s are not those of an R1-R9, R16, R18 or l2 sweep" % ",".join(columns))
+    raise BadInput("the columns %s are not those of an R1-R12, R16, R18 or l2 sweep" % ",".join(columns))
 
 
 def failure_note(rows, key_columns):
@@ -560,6 +570,8 @@ def paired_t_test(a, b):
 
 
 def format_p(p):
+    if math.isnan(p):
+        return "n/a"
     return "%.2g" % p if p >= 1e-300 else "< 1e-300"
 
 
@@ -665,10 +677,192 @@ def plot_solver_agreement(rows, out, source):
     finish(fig, out, source, rows, ["constraints_nominal"], extra=lines)
 
 
-def finish(fig, out, source, rows, key_columns, extra=None, legend=None):
-    """Adds the notes (and a figure-wide legend, if given) under the axes and writes the PNG."""
+# ---------------------------------------------------------------------------------------------
+# R10-R12: interacting patrollers on the patrol map (mIRL*, mIRL*+ne, mIRL*+Int).
+
+R10_METHODS = (("mirl_star_lba", "mIRL*", "tab:red"), ("mirl_star_ne_lba", "mIRL*+ne", "tab:green"),
+               ("mirl_star_int_lba", "mIRL*+Int", "tab:blue"))
+
+
+def ok_rows(rows):
+    ok = [r for r in rows if r["status"] == "ok"]
+    if not ok:
+        raise BadInput("no finished trial has status ok")
+    return ok
+
+
+def identified_note(rows):
+    """How many of the (ok) trials have mIRL*+Int's omega largest at the equilibrium that was played."""
+    found = sum(1 for r in rows if r["identified"] == "1")
+    unanswered = sum(1 for r in rows if r["identified"] == "")
+    return "identified %d of %d (%.0f %%)%s" % (found, len(rows), 100.0 * found / len(rows),
+                                               ", %d without an equilibrium" % unanswered if unanswered else "")
+
+
+def distinct(rows, column):
+    """The values of a column over the rows, as 'a' or 'a-b'."""
+    values = sorted({number(r[column]) for r in rows if not math.isnan(number(r[column]))})
+    if not values:
+        return "?"
+    return "%g" % values[0] if len(values) == 1 else "%g-%g" % (values[0], values[-1])
+
+
+def plot_interacting_lba(rows, out, source):
+    """R10: LBA of the three learners against the observability (Fig. 7.4)."""
+    ok = ok_rows(rows)
+    levels = sorted({number(r["observability"]) for r in ok})
+    fig, ax = plt.subplots(figsize=(11, 5.4))
+    for i, (column, label, colour) in enumerate(R10_METHODS):
+        groups = group(rows, ["observability"], column)
+        points = sorted((number(k[0]), *mean_sd(v)) for k, v in groups.items())
+        points = [p for p in points if p[3] > 0]
+        # Shifted a little sideways, so that the three methods' bars do not hide each other.
+        ax.errorbar([p[0] + (i - 1) * 0.008 for p in points], [p[1] for p in points], yerr=[p[2] for p in points],
+                    marker="o", ms=4, capsize=3, color=colour, label=label)
+    ax.set_xticks(levels)
+    ax.set_xticklabels(["%g" % x for x in levels])
+    ax.set_xlabel("observability")
+    ax.set_ylabel("LBA (mean; bars one standard deviation)")
+    low, high = ax.get_ylim()
+    ax.set_ylim(max(low, -0.05), min(high, 1.05))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    lines = []
+    for level in levels:
+        sub = [r for r in ok if number(r["observability"]) == level]
+        means = ", ".join("%s %.3f" % (label, mean_sd([number(r[column]) for r in sub])[0])
+                          for column, label, _ in R10_METHODS)
+        pairs = [(number(r["mirl_star_int_lba"]), number(r["mirl_star_lba"])) for r in sub]
+        pairs = [p for p in pairs if not (math.isnan(p[0]) or math.isnan(p[1]))]
+        t, nu, p = paired_t_test([a for a, _ in pairs], [b for _, b in pairs])
+        test = ("paired t = %.2f, df %d, p = %s" % (t, nu, format_p(p)) if not math.isnan(p)
+                else "no paired t-test (%d pair%s)" % (len(pairs), "" if len(pairs) == 1 else "s"))
+        lines.append("observability %g (%d trials, %s cells visible, %.1f of %.1f interacting steps seen): "
+                     "mean LBA %s; mIRL*+Int - mIRL* %+.3f, %s; %s"
+                     % (level, len(sub), distinct(sub, "visible_cells"),
+                        mean_sd([number(r["observed_interacting"]) for r in sub])[0],
+                        mean_sd([number(r["interacting_steps"]) for r in sub])[0], means,
+                        mean_sd([a - b for a, b in pairs])[0], test, identified_note(sub)))
+    ax.set_title("paired t-test: mIRL*+Int against mIRL* over the same trials (two-tailed)", fontsize=8)
+    fig.suptitle("R10 (Fig. 7.4): LBA of mIRL*, mIRL*+ne and mIRL*+Int by observability, two interacting "
+                 "patrollers on the patrol map")
+    finish(fig, out, source, rows, ["observability"], extra=lines, echo=True)
+
+
+def entropy_columns(columns):
+    """The entropy_K columns of an R11 file in iteration order, as (K, column)."""
+    found = []
+    for column in columns:
+        match = re.fullmatch(r"entropy_(\d+)", column)
+        if match:
+            found.append((int(match.group(1)), column))
+    return sorted(found)
+
+
+def entropy_series(rows, columns):
+    """Mean, standard deviation and count of the entropy at each iteration, over the runs that
+    reached it (an empty cell: the run had stopped): [(K, mean, sd, n)]."""
+    series = []
+    for k, column in columns:
+        m, sd, n = mean_sd([number(r[column]) for r in rows])
+        if n:
+            series.append((k, m, sd, n))
+    return series
+
+
+def plot_omega_entropy(rows, out, source):
+    """R11: entropy of mIRL*+Int's omega after each Nelder-Mead iteration, by observability (Fig. 7.8)."""
+    ok = ok_rows(rows)
+    columns = entropy_columns(rows[0].keys())
+    if not columns:
+        raise BadInput("no entropy_K columns")
+    levels = sorted({number(r["observability"]) for r in ok})
+    colours = plt.get_cmap("viridis")
+    fig, ax = plt.subplots(figsize=(11, 5.4))
+    lines = []
+    for i, level in enumerate(levels):
+        sub = [r for r in ok if number(r["observability"]) == level]
+        series = entropy_series(sub, columns)
+        if not series:
+            continue
+        colour = colours(0.9 * i / max(len(levels) - 1, 1))
+        xs = [p[0] for p in series]
+        ax.plot(xs, [p[1] for p in series], color=colour, linewidth=1.5, label="observability %g" % level)
+        ax.fill_between(xs, [p[1] - p[2] for p in series], [p[1] + p[2] for p in series], color=colour,
+                        alpha=0.15, linewidth=0)
+        last = []
+        for r in sub:
+            values = [number(r[c]) for _, c in columns]
+            values = [v for v in values if not math.isnan(v)]
+            if values:
+                last.append(values[-1])
+        stopped = sum(1 for r in sub if r[columns[-1][1]] == "")
+        lines.append("observability %g (%d trials): mean entropy %.3f after iteration %d, %.3f (sd %.3f) at "
+                     "each run's end; iterations %s, %d run%s stopped before %d; %s"
+                     % (level, len(sub), series[0][1], series[0][0], mean_sd(last)[0], mean_sd(last)[1],
+                        distinct(sub, "iterations"), stopped, "" if stopped == 1 else "s", columns[-1][0],
+                        identified_note(sub)))
+    ln5 = math.log(5.0)
+    ax.axhline(ln5, color="0.4", linestyle="--", linewidth=1, label="ln 5 (uniform over 5 equilibria)")
+    ax.set_xlim(columns[0][0], columns[-1][0])
+    ax.set_ylim(0.0, max(1.12 * ln5, ax.get_ylim()[1]))
+    ax.set_xlabel("Nelder-Mead iteration")
+    ax.set_ylabel("entropy of omega, nats (mean; band one sd)")
+    ax.set_title("each iteration's mean is over the runs still going at it", fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle("R11 (Fig. 7.8): entropy of mIRL*+Int's omega after each Nelder-Mead iteration, two interacting "
+                 "patrollers")
+    finish(fig, out, source, rows, ["observability"], extra=lines, echo=True)
+
+
+def plot_agents_time(rows, out, source):
+    """R12: mIRL*+Int's time to learn against the number of patrollers, with the game's equilibria (Fig. 7.9)."""
+    ok = ok_rows(rows)
+    groups = group(rows, ["agents"], "seconds")
+    points = sorted((int(k[0]), *mean_sd(v)) for k, v in groups.items())
+    agents = [p[0] for p in points]
+    fig, ax = plt.subplots(figsize=(10, 4.8))
+    ax.errorbar(agents, [p[1] for p in points], yerr=[p[2] for p in points], marker="o", ms=5, capsize=3,
+                color="tab:blue", label="time to learn (left axis)")
+    ax.set_xticks(agents)
+    ax.set_xticklabels(["%d\n(%s equilibria)" % (a, distinct([r for r in ok if int(r["agents"]) == a], "equilibria"))
+                        for a in agents])
+    ax.set_xlabel("patrollers (agents)")
+    ax.set_ylabel("time to learn, s (mean; bars one sd)")
+    ax.set_ylim(bottom=0.0)
+    ax.grid(alpha=0.3)
+    twin = ax.twinx()
+    equilibria = [mean_sd([number(r["equilibria"]) for r in ok if int(r["agents"]) == a])[0] for a in agents]
+    twin.plot(agents, equilibria, marker="s", ms=5, linestyle="--", color="0.45",
+              label="pure equilibria of the game (right axis)")
+    twin.set_ylabel("pure equilibria of the game")
+    twin.set_ylim(0.0, 1.25 * max([e for e in equilibria if not math.isnan(e)] + [1.0]))
+    handles, labels = ax.get_legend_handles_labels()
+    twin_handles, twin_labels = twin.get_legend_handles_labels()
+    ax.legend(handles + twin_handles, labels + twin_labels, fontsize=8, loc="upper left")
+    lines = []
+    for a, (_, m, sd, _) in zip(agents, points):
+        sub = [r for r in ok if int(r["agents"]) == a]
+        lines.append("%d agents (%d trials): %.3g s (sd %.2g), %s equilibria, Nelder-Mead iterations %.1f, evaluations "
+                     "%.1f, LBA %.3f; %s"
+                     % (a, len(sub), m, sd, distinct(sub, "equilibria"),
+                        mean_sd([number(r["iterations"]) for r in sub])[0],
+                        mean_sd([number(r["evaluations"]) for r in sub])[0],
+                        mean_sd([number(r["lba"]) for r in sub])[0], identified_note(sub)))
+    lines.append("times are wall-clock: run the sweep with --threads 1 --learner-threads 2 on an idle machine")
+    ax.set_title("mIRL*+Int at observability 0.48", fontsize=8)
+    fig.suptitle("R12 (Fig. 7.9): mIRL*+Int's solve time on the patrol map by the number of patrollers")
+    finish(fig, out, source, rows, ["agents"], extra=lines, echo=True)
+
+
+def finish(fig, out, source, rows, key_columns, extra=None, legend=None, echo=False):
+    """Adds the notes (and a figure-wide legend, if given) under the axes and writes the PNG; with
+    echo, prints the notes too."""
     lines = ["source: %s; %s" % (os.path.basename(source), trials_note(rows, key_columns)),
              "settings: " + config_of(rows), failure_note(rows, key_columns)] + (extra or [])
+    if echo:
+        print("\n".join(l for l in lines if l))
     lines = [w for l in lines if l for w in textwrap.wrap(l, 180)]
     fig.text(0.01, 0.01, "\n".join(lines), fontsize=7, color="0.3", ha="left", va="bottom")
     bottom = 0.03 + 0.028 * len(lines)
@@ -690,7 +884,8 @@ def main(argv):
     parser.add_argument("csv", help="a results file written by irl_experiment")
     parser.add_argument("--out", help="the PNG to write (default: the CSV's name with .png)")
     parser.add_argument("--experiment",
-                        choices=["r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r16", "r18", "l2"],
+                        choices=["r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r10", "r11", "r12", "r16",
+                                 "r18", "l2"],
                         help="which figure to draw (default: recognised from the columns)")
     args = parser.parse_args(argv)
     out = args.out or os.path.splitext(args.csv)[0] + ".png"
@@ -711,6 +906,12 @@ def main(argv):
             plot_m_step_error(rows, out, args.csv)
         elif experiment == "r9":
             plot_m_step_time(rows, out, args.csv)
+        elif experiment == "r10":
+            plot_interacting_lba(rows, out, args.csv)
+        elif experiment == "r11":
+            plot_omega_entropy(rows, out, args.csv)
+        elif experiment == "r12":
+            plot_agents_time(rows, out, args.csv)
         elif experiment == "r16":
             plot_patrol_wheels(rows, out, args.csv)
         elif experiment == "r18":
