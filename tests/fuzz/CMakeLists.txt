@@ -2,7 +2,7 @@
 # seed corpus in corpus/<name>/, saved crash inputs in regressions/<name>/ and, optionally, a
 # libFuzzer dictionary in dictionaries/<name>.dict. To add a reader, add its row to readers.cpp
 # and its name here.
-set(IRL_FUZZ_TARGETS mdp weights policy demonstrations transition_features)
+set(IRL_FUZZ_TARGETS mdp weights policy demonstrations transition_features interaction)
 
 if(IRL_FUZZ)
   # irl_fuzz_<name>: a libFuzzer binary over one reader (the fuzz preset; run by scripts/fuzz).

@@ -38,6 +38,7 @@
 #include "irl/host/result.hpp"
 #include "irl/mdp/mdp.hpp"
 #include "irl/mdp/trajectory.hpp"
+#include "irl/multi/interaction.hpp"
 
 namespace irl::host::fuzz {
 namespace {
@@ -255,13 +256,49 @@ Outcome FuzzTransitionFeatures(const std::uint8_t* data, std::size_t size) {
   return outcome;
 }
 
+// ---- Interaction -------------------------------------------------------------------------------
+
+Outcome FuzzInteraction(const std::uint8_t* data, std::size_t size) {
+  constexpr std::string_view kFile = kJsonFile;
+  const Result<InteractionFile> file = ParseInteraction(Text(data, size), kFile);
+  Outcome outcome = Read(file, kFile, "ParseInteraction");
+  if (!file) return outcome;
+  const Result<InteractionFile> again = ParseInteraction(FormatInteraction(*file), kFile);
+  if (!again || again->agents != file->agents || again->place != file->place || again->length != file->length ||
+      !Same(again->completion, file->completion) || again->strategy_names != file->strategy_names ||
+      again->strategy_offsets != file->strategy_offsets || again->strategy_actions != file->strategy_actions ||
+      !SameList(again->payoffs, file->payoffs) || again->equilibrium != file->equilibrium) {
+    outcome.violation += "FormatInteraction does not read back to the same file; ";
+  }
+  const MdpView mdp = FixedMdp().view();
+  const std::vector<MdpView> mdps(static_cast<std::size_t>(file->agents), mdp);
+  const std::vector<std::string> names(mdps.size(), std::string(kMdpName));
+  const Result<void> fits = CheckInteractionMatches(*file, kFile, mdps, names);
+  FollowUp(fits, kFile, "CheckInteractionMatches", outcome);
+  if (fits && ValidateInteraction(file->model(), mdps) != Status::kOk) {
+    outcome.violation += "CheckInteractionMatches accepted a model the core refuses; ";
+  }
+  // The game's equilibria, where the enumeration is small enough for a fuzzer's time.
+  double profiles = 1.0;
+  for (std::int32_t i = 0; i < file->agents; ++i) profiles *= static_cast<double>(file->strategy_names.size());
+  if (profiles <= 4096.0) {
+    std::int32_t count = 0;
+    const Status found = FindPureEquilibria(file->model().game, file->agents, {}, &count);
+    if (found != Status::kOk && found != Status::kCapacityExceeded) {
+      outcome.violation += "FindPureEquilibria refused a game the reader accepted; ";
+    }
+  }
+  return outcome;
+}
+
 // One line per reader; the name is the binary's suffix and the corpus directory's name.
-constexpr std::array<Target, 5> kTargets = {{
+constexpr std::array<Target, 6> kTargets = {{
     {"mdp", kJsonFile, FuzzMdp},
     {"weights", kJsonFile, FuzzWeights},
     {"policy", kJsonFile, FuzzPolicy},
     {"demonstrations", kCsvFile, FuzzDemonstrations},
     {"transition_features", kJsonFile, FuzzTransitionFeatures},
+    {"interaction", kJsonFile, FuzzInteraction},
 }};
 
 }  // namespace

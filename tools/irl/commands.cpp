@@ -1007,6 +1007,15 @@ void RunLearnJoint(const LearnOptions& options) {
     }
     equilibria = file.equilibrium;
   } else if (learner->interaction == InteractionHandling::kWeighted) {
+    double profiles = 1.0;
+    for (std::int32_t i = 0; i < n; ++i) profiles *= static_cast<double>(model.strategies());
+    if (profiles > static_cast<double>(kMaxProfiles)) {
+      throw BadInput(Error{options.interaction, "strategies",
+                           std::to_string(model.strategies()) + " strategies for " + std::to_string(n) +
+                               " agents make too many profiles to enumerate (at most " +
+                               std::to_string(kMaxProfiles) + ")"}
+                         .Message());
+    }
     std::int32_t count = 0;
     const Status found = FindPureEquilibria(model.game, n, {}, &count);
     if (found != Status::kOk && found != Status::kCapacityExceeded) {
