@@ -629,6 +629,14 @@ void RunMultiAgent() {
   Check(SampleJointTrajectories(model, agents, kJointTrajectories, kJointLength, rng, g_joint_scratch, g_joint) ==
             Status::kOk,
         "SampleJointTrajectories");
+  static std::uint8_t flags[kJointSteps];
+  static double rho[kCorridorStates], sigma[kCorridorStates * 3], mu[kCorridorStates], mu_scratch[kCorridorStates];
+  Check(ObservedInteractionShares(model, g_joint, 0, 3, 0.95, std::span<std::uint8_t>(flags, static_cast<std::size_t>(g_joint.total_steps())), rho, sigma) ==
+            Status::kOk,
+        "ObservedInteractionShares");
+  Check(InteractionVisitation(mdps[0], stochastic, rho, sigma, model.completion, mdps[0].initial, 1e-9, 2000, mu,
+                              mu_scratch) == Status::kOk,
+        "InteractionVisitation");
   Check(g_mirl.Create(arena, kCorridorPair, kMirlCapacity) == Status::kOk, "MirlStarWorkspace");
   static double theta[2 * kCorridorFeatures];
   for (const InteractionHandling handling :

@@ -4,6 +4,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <cstdint>
 #include <vector>
 
@@ -75,7 +77,7 @@ TEST(InteractionGame, RejectsBadGames) {
   EXPECT_EQ(FindPureEquilibria(InteractionGame{4, kTable61}, 2, profiles, &count), Status::kInvalidArgument);
   std::array<double, 8> bad = {1, 1, 1, 1, 1, 1, 1, std::nan("")};
   EXPECT_EQ(FindPureEquilibria(InteractionGame{2, bad}, 2, profiles, &count), Status::kInvalidArgument);
-  // 5^9 > 2^24 profiles... and 9 agents exceeds kMaxAgents anyway.
+  // 9 agents: more than kMaxAgents.
   EXPECT_EQ(FindPureEquilibria(InteractionGame{5, kTable61}, 9, profiles, &count), Status::kInvalidArgument);
 }
 
@@ -282,6 +284,56 @@ TEST(JointSimulation, ObservedInteractionsAreMarkedAsSimulated) {
   for (Step& x : set->MutableTrajectory(1)) x = Step{};
   ASSERT_EQ(MarkObservedInteractions(m, *set, flags), Status::kOk);
   for (std::size_t k = 0; k < 80; ++k) EXPECT_EQ(flags[k], 0) << k;
+}
+
+TEST(InteractionVisitation, Eq63MatchesTheSimulatedDiscountedVisitation) {
+  // Long fully observed joint episodes with (Turn around, Sidestep): agent 0 turns back where it
+  // meets agent 1. The piecewise visitation of Eq. 6.3, fed the interaction shares observed in
+  // the same episodes, must give the episodes' own discounted visitation; the plain visitation
+  // of the policy (no interaction) must not.
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  const InteractionModel m = world.model();
+  const std::array<std::int32_t, 2> profile{kTurnAround, kSidestep};
+  constexpr int kEpisodes = 1500;
+  constexpr int kLength = 300;  // 0.95^300 < 2e-7: the rest of the discounted sum is negligible
+  auto set = std::make_unique<FixedTrajectories<2 * kEpisodes, 2 * kEpisodes * kLength>>();
+  Rng rng(17);
+  std::vector<Step> scratch(2 * kLength);
+  ASSERT_EQ(SampleJointTrajectories(m, world.joint(profile), kEpisodes, kLength, rng, scratch, *set), Status::kOk);
+  const MdpView& mdp = world.mdps[0];
+  const double discount = mdp.discount;
+  std::vector<double> empirical(testing::kCorridorStates, 0.0);
+  for (std::int32_t k = 0; k < set->size(); k += 2) {
+    double w = 1.0;
+    for (const Step& x : set->Trajectory(k)) {
+      empirical[static_cast<std::size_t>(x.state)] += w / kEpisodes;
+      w *= discount;
+    }
+  }
+  std::vector<std::uint8_t> flags(static_cast<std::size_t>(set->total_steps()));
+  std::vector<double> rho(testing::kCorridorStates), sigma(mdp.sizes.rows());
+  ASSERT_EQ(ObservedInteractionShares(m, *set, 0, 3, discount, flags, rho, sigma), Status::kOk);
+  double interacting = 0.0;
+  for (const double r : rho) interacting += r;
+  EXPECT_GT(interacting, 0.1);
+  std::vector<double> exact(testing::kCorridorStates), plain(testing::kCorridorStates), work(testing::kCorridorStates);
+  const std::vector<double> none(testing::kCorridorStates, 0.0);
+  ASSERT_EQ(InteractionVisitation(mdp, world.stochastic[0], rho, sigma, m.completion, mdp.initial, 1e-12, 5000, exact, work),
+            Status::kOk);
+  ASSERT_EQ(InteractionVisitation(mdp, world.stochastic[0], none, sigma, m.completion, mdp.initial, 1e-12, 5000, plain, work),
+            Status::kOk);
+  double with = 0.0, without = 0.0, total = 0.0;
+  for (int s = 0; s < testing::kCorridorStates; ++s) {
+    with += std::abs(exact[static_cast<std::size_t>(s)] - empirical[static_cast<std::size_t>(s)]);
+    without += std::abs(plain[static_cast<std::size_t>(s)] - empirical[static_cast<std::size_t>(s)]);
+    total += exact[static_cast<std::size_t>(s)];
+  }
+  EXPECT_NEAR(total, 1.0 / (1.0 - discount), 1e-6);
+  std::printf("L1 distance to the simulated visitation: %.4f with Eq. 6.3, %.4f without (total %.1f)\n", with, without,
+              total);
+  EXPECT_LT(with, 0.01 * total);
+  EXPECT_GT(without, 5.0 * with);
 }
 
 }  // namespace

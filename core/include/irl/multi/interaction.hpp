@@ -42,7 +42,7 @@ namespace irl {
 /// Most agents any multi-agent function takes (pair state is kept in fixed arrays of this size).
 inline constexpr int kMaxAgents = 8;
 /// Most profiles FindPureEquilibria enumerates (strategies ^ agents).
-inline constexpr std::int64_t kMaxProfiles = 1 << 24;
+inline constexpr std::int64_t kMaxProfiles = 1 << 20;
 
 /// A two-player game between `strategies` strategies: payoffs[(i * n + j) * 2 + p] is player p's
 /// payoff when the row player plays i and the column player plays j.
@@ -467,6 +467,103 @@ template <class Visit>
     }
   }
   return Status::kOk;
+}
+
+/// Where and how agent `agent` of a fully observed joint set (joint layout) interacted, weighted
+/// by discount^t as the visitation of Eq. 6.3 is: rho[s], the share of the discounted visits to s
+/// spent interacting, and sigma[s * A + a], the share of those interacting visits in which the
+/// action was a (rows of zeros where the agent never interacted). Interactions are found by
+/// MarkObservedInteractions; `flags` holds set.total_steps() entries of scratch. Fails with
+/// kHiddenData on a hidden step of the agent. O(steps N^2).
+[[nodiscard]] inline Status ObservedInteractionShares(const InteractionModel& model, const TrajectoryStorage& set,
+                                                      std::int32_t agent, std::int32_t actions, double discount,
+                                                      std::span<std::uint8_t> flags, std::span<double> rho,
+                                                      std::span<double> sigma) {
+  IRL_RETURN_IF_ERROR(MarkObservedInteractions(model, set, flags));
+  const std::size_t states = rho.size();
+  const auto width = static_cast<std::size_t>(actions);
+  if (sigma.size() != states * width || !(discount >= 0.0 && discount <= 1.0)) return Status::kInvalidArgument;
+  for (double& x : rho) x = 0.0;
+  for (double& x : sigma) x = 0.0;
+  // rho first holds the discounted visits, sigma the discounted interacting (s, a) counts.
+  std::size_t k = 0;
+  for (std::int32_t j = 0; j < set.size(); ++j) {
+    const std::span<const Step> steps = set.Trajectory(j);
+    if (set.Agent(j) != agent) {
+      k += steps.size();
+      continue;
+    }
+    double weight = 1.0;
+    for (const Step& x : steps) {
+      const bool interacting = flags[k++] != 0;
+      if (!x.state_observed() || !x.action_observed()) return Status::kHiddenData;
+      if (static_cast<std::size_t>(x.state) >= states || x.action >= actions) return Status::kIndexOutOfRange;
+      rho[static_cast<std::size_t>(x.state)] += weight;
+      if (interacting) sigma[static_cast<std::size_t>(x.state) * width + static_cast<std::size_t>(x.action)] += weight;
+      weight *= discount;
+    }
+  }
+  for (std::size_t s = 0; s < states; ++s) {
+    double interacting = 0.0;
+    for (std::size_t a = 0; a < width; ++a) interacting += sigma[s * width + a];
+    if (interacting > 0.0) {
+      for (std::size_t a = 0; a < width; ++a) sigma[s * width + a] /= interacting;
+    }
+    rho[s] = rho[s] > 0.0 ? interacting / rho[s] : 0.0;
+  }
+  return Status::kOk;
+}
+
+/// Eq. 6.3, the exact piecewise visitation without occlusion: the discounted state visitation
+/// mu = start + discount P^T mu of an agent that, in state s, interacts with probability rho[s]
+/// (then takes action a with probability sigma[s A + a], and its move completes with
+/// probability `completion`, else it stays) and otherwise follows `policy` (S x A rows). A
+/// terminal state passes nothing on. Solved by fixed-point sweeps until the largest change is at
+/// most tolerance * (1 + max mu), at most max_sweeps of them; `scratch` holds S. Requires
+/// discount < 1. Fails with kInvalidArgument on sizes, or kNumericalFailure when the sweeps do
+/// not settle. O(sweeps S A K).
+[[nodiscard]] inline Status InteractionVisitation(const MdpView& mdp, std::span<const double> policy,
+                                                  std::span<const double> rho, std::span<const double> sigma,
+                                                  double completion, std::span<const double> start, double tolerance,
+                                                  int max_sweeps, std::span<double> mu, std::span<double> scratch) {
+  const auto states = static_cast<std::size_t>(mdp.num_states());
+  const auto actions = static_cast<std::size_t>(mdp.num_actions());
+  if (policy.size() != mdp.sizes.rows() || sigma.size() != mdp.sizes.rows() || rho.size() != states ||
+      start.size() != states || mu.size() != states || scratch.size() != states || !(mdp.discount < 1.0) ||
+      !(completion >= 0.0 && completion <= 1.0) || !(tolerance > 0.0) || max_sweeps < 1) {
+    return Status::kInvalidArgument;
+  }
+  for (std::size_t s = 0; s < states; ++s) mu[s] = start[s];
+  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
+    for (std::size_t s = 0; s < states; ++s) scratch[s] = start[s];
+    for (std::size_t s = 0; s < states; ++s) {
+      const auto state = static_cast<std::int32_t>(s);
+      if (mu[s] == 0.0 || mdp.IsTerminal(state)) continue;
+      const double flow = mdp.discount * mu[s];
+      for (std::size_t a = 0; a < actions; ++a) {
+        const auto action = static_cast<std::int32_t>(a);
+        const double free = (1.0 - rho[s]) * policy[s * actions + a];
+        const double engaged = rho[s] * sigma[s * actions + a];
+        if (free + engaged == 0.0 || !mdp.IsApplicable(state, action)) continue;
+        // Interacting, the move completes with `completion`; otherwise the agent stays.
+        scratch[s] += flow * engaged * (1.0 - completion);
+        const double moving = flow * (free + engaged * completion);
+        for (int k = 0; k < mdp.SuccessorCount(state, action); ++k) {
+          scratch[static_cast<std::size_t>(mdp.Next(state, action, k))] += moving * mdp.Probability(state, action, k);
+        }
+      }
+    }
+    double change = 0.0, largest = 0.0;
+    for (std::size_t s = 0; s < states; ++s) {
+      const double d = Abs(scratch[s] - mu[s]);
+      change = d > change ? d : change;
+      largest = scratch[s] > largest ? scratch[s] : largest;
+      mu[s] = scratch[s];
+    }
+    if (!IsFinite(change)) return Status::kNumericalFailure;
+    if (change <= tolerance * (1.0 + largest)) return Status::kOk;
+  }
+  return Status::kNumericalFailure;
 }
 
 }  // namespace irl
