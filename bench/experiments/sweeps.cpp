@@ -628,8 +628,6 @@ const std::vector<ExperimentInfo>& Experiments() {
        "--points L,L,... (trajectory lengths), --methods sgd,sgd-approx,sgd-empirical[,aeg], --trajectories N, "
        "--em-iterations K (exactly), --sgd-iterations U, --sgd-policy stationary|time-indexed, "
        "--sgd-visitation recursive|carried"},
-      {"r16", "Fig. 7.17", 100, 1000,
-       "--trajectories N, --length L, --damaged-wheel P (J's left wheel), --first-visible-cell C (covers R17)"},
       {"r10", "Fig. 7.4", 30, 200,
        "--points P,P,... (observabilities), --trajectories N, --length L, --iterations K (Nelder-Mead), "
        "--rollouts R, --learner-threads T (the learner's own pool, besides --threads trials at once)"},
@@ -639,6 +637,8 @@ const std::vector<ExperimentInfo>& Experiments() {
       {"r12", "Fig. 7.9", 10, 10,
        "--agents N,N,... (2 to 4), --trajectories N, --length L, --iterations K (Nelder-Mead), --rollouts R, "
        "--learner-threads T (time with --threads 1 --learner-threads 2)"},
+      {"r16", "Fig. 7.17", 100, 1000,
+       "--trajectories N, --length L, --damaged-wheel P (J's left wheel), --first-visible-cell C (covers R17)"},
       {"r18", "Fig. 7.19", 1110, 1110, "--trajectories N, --length L, --repeats K (solves timed per trial)"},
       {"l2", "defaults", 50, 200,
        "--points X,X,... (L2 prior precisions, default 0,0.01,0.1,0.3,1,3,10), --restarts R,R,... (Hidden Data "

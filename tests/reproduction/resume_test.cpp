@@ -272,7 +272,8 @@ TEST(ExperimentProgram, ListsExactlyTheSweepsTestedHere) {
     if (line.rfind("  ", 0) == 0 && words >> first) listed.push_back(first);
   }
   EXPECT_EQ(listed,
-            (std::vector<std::string>{"r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r16", "r18", "l2"}));
+            (std::vector<std::string>{"r1", "r2", "r3", "r4", "r5", "r6", "r7", "r8", "r9", "r10", "r11", "r12", "r16",
+                                      "r18", "l2"}));
 }
 
 // Every flag that `--help` lists for a sweep is one the sweep accepts. Each is passed with the
@@ -308,8 +309,9 @@ TEST(ExperimentProgram, AcceptsEveryFlagItsHelpLists) {
     }
   }
   std::filesystem::remove_all(dir);
-  // r1 3, r2 4, r3 3, r4 3, r5 2, r6 7, r7 3, r8 8, r9 7, r16 4, r18 3, l2 5.
-  EXPECT_EQ(checked, 52);
+  // r1 3, r2 4, r3 3, r4 3, r5 2, r6 7, r7 3, r8 8, r9 7, r10 7, r11 7, r12 8, r16 4, r18 3, l2 5
+  // (r10 to r12 name --threads in their help besides --learner-threads).
+  EXPECT_EQ(checked, 74);
 }
 
 class FlagChecks : public ::testing::Test {

@@ -967,6 +967,82 @@ void RunSampleJoint(const SampleOptions& options) {
                    std::to_string(options.seed) + ", " + std::to_string(options.hide_states.size()) + " hidden states");
 }
 
+namespace {
+
+/// irl learn --interaction with an mhdem learner: the file's equilibrium known; --hidden-states
+/// lists where a hidden agent can be.
+void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerEntry& learner,
+                          const host::InteractionFile& file, std::span<const MdpView> mdps, const TrajectoryStorage& joint,
+                          std::span<const MdpSizes> sizes, std::span<const std::uint8_t> observed, Progress& progress) {
+  const auto width = static_cast<std::size_t>(file.agents);
+  if (file.equilibrium.empty()) {
+    throw BadInput(Error{options.interaction, "equilibrium", "missing; " + options.algorithm +
+                                                                 " needs the equilibrium played"}
+                       .Message());
+  }
+  MultiHiddenDataEmCapacity capacity;
+  capacity.agents = file.agents;
+  capacity.horizon = std::max(1, LongestTrajectory(joint));
+  // The largest block: (S A)^N for the multi-agent block, (S A)^3 for three steps of one agent,
+  // S A otherwise (capped: a larger block is refused by the E-step as it meets it).
+  const double rows = static_cast<double>(sizes[0].rows());
+  double block = rows;
+  if (learner.sampler == JointSampler::kAgentsBlocked) block = std::pow(rows, static_cast<double>(width));
+  if (learner.sampler == JointSampler::kMultiStepBlocked) block = rows * rows * rows;
+  capacity.block_candidates = static_cast<std::size_t>(std::min(block, 4.0e6));
+  HostArena memory(MultiHiddenDataEmWorkspace::Bytes(sizes, capacity));
+  auto workspace = std::make_unique<MultiHiddenDataEmWorkspace>();
+  Expect(workspace->Create(memory.arena(), sizes, capacity), "allocating the learner");
+  host::ThreadPool pool(2);
+  MultiHiddenDataEmOptions solver;
+  solver.e_step = learner.e_step;
+  solver.gibbs.sampler = learner.sampler;
+  solver.gibbs.seed = options.seed;
+  solver.equilibrium = file.equilibrium;
+  std::vector<std::uint8_t> candidates;
+  if (!observed.empty()) {
+    candidates.resize(observed.size());
+    for (std::size_t k = 0; k < observed.size(); ++k) candidates[k] = observed[k] != 0 ? 0 : 1;
+    solver.hidden_candidates = candidates;
+  }
+  solver.executor = pool.executor();
+  solver.deadline = progress.Watch(options.max_seconds);
+  std::size_t features = 0;
+  for (const MdpView& m : mdps) features += static_cast<std::size_t>(m.num_features());
+  std::vector<double> weights(features, 0.0);
+  MultiHiddenDataEmSummary summary;
+  const std::uint64_t start = platform::NowNanoseconds();
+  const Status status = SolveMultiHiddenDataEm(file.model(), mdps, joint, solver, *workspace, weights, &summary);
+  if (status == Status::kCapacityExceeded) {
+    throw Failure(options.algorithm + ": a block or the enumeration has more completions than this learner takes; use "
+                                      "mhdem-blocked or mhdem-gibbs");
+  }
+  Expect(status, options.algorithm);
+  const double seconds = platform::SecondsSince(start);
+  std::string text = "{\"algorithm\": \"" + options.algorithm + "\", \"agents\": [";
+  std::size_t offset = 0;
+  const std::size_t rows_count = sizes[0].rows();
+  for (std::size_t i = 0; i < width; ++i) {
+    const auto f = static_cast<std::size_t>(mdps[i].num_features());
+    std::vector<std::int32_t> policy(static_cast<std::size_t>(mdps[i].num_states()));
+    Expect(MostProbableActions(mdps[i], workspace->policy(i, rows_count), policy), "the policy");
+    text += std::string(i > 0 ? ", " : "") + "{\"weights\": " +
+            JsonList(std::span<const double>(weights).subspan(offset, f)) + ", \"policy\": " + JsonList(policy) + "}";
+    offset += f;
+  }
+  text += "], \"omega\": [1], \"equilibrium\": " + JsonList(file.equilibrium) + ", \"termination\": \"" +
+          std::string(TerminationName(summary.termination)) + "\", \"iterations\": " +
+          std::to_string(summary.iterations) + ", \"draws\": " + std::to_string(summary.draws) + ", \"seed\": " +
+          std::to_string(options.seed) + ", \"seconds\": " + Number(std::round(seconds * 1000.0) / 1000.0) +
+          ", \"version\": \"" + kVersion + "\"}\n";
+  Emit(text, options.out);
+  progress.Summary(options.algorithm + " " + TerminationName(summary.termination) + " after " +
+                   std::to_string(summary.iterations) + " EM iterations in " +
+                   Number(std::round(seconds * 1000.0) / 1000.0) + " s");
+}
+
+}  // namespace
+
 void RunLearnJoint(const LearnOptions& options) {
   const host::MultiLearnerEntry* learner = host::FindByName(host::kMultiLearners, options.algorithm);
   if (learner == nullptr) {
@@ -1044,6 +1120,10 @@ void RunLearnJoint(const LearnOptions& options) {
 
   std::vector<MdpSizes> sizes;
   for (const MdpView& m : mdps.views) sizes.push_back(m.sizes);
+  if (learner->hidden_data_em) {
+    RunMultiHiddenDataEm(options, *learner, file, mdps.views, *joint, sizes, observed, progress);
+    return;
+  }
   MirlStarCapacity capacity;
   capacity.agents = n;
   capacity.equilibria = std::max<std::int32_t>(1, static_cast<std::int32_t>(equilibria.size() / width));

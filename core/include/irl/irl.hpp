@@ -24,6 +24,7 @@
 #include "irl/metrics/metrics.hpp"
 #include "irl/multi/interaction.hpp"
 #include "irl/multi/mirl_star.hpp"
+#include "irl/multi/multi_hidden_data_em.hpp"
 #include "irl/solvers/policy_evaluation.hpp"
 #include "irl/solvers/soft_value_iteration.hpp"
 #include "irl/solvers/value_iteration.hpp"

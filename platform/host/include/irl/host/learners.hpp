@@ -17,6 +17,7 @@
 #include "irl/learning/hidden_data_em.hpp"
 #include "irl/learning/maxent.hpp"
 #include "irl/multi/mirl_star.hpp"
+#include "irl/multi/multi_hidden_data_em.hpp"
 
 namespace irl::host {
 
@@ -77,16 +78,30 @@ inline constexpr LearnerEntry kLearners[] = {
 /// One learner of several interacting experts (`irl learn --interaction`, chapter 6).
 struct MultiLearnerEntry {
   std::string_view name;
-  InteractionHandling interaction;
+  InteractionHandling interaction;  ///< the mIRL* learners
+  bool hidden_data_em;              ///< multi-agent Hidden Data EM (the file's equilibrium known)
+  JointEStep e_step;                ///< hidden_data_em only
+  JointSampler sampler;             ///< e_step kGibbs only
   std::string_view summary;
 };
 
 inline constexpr MultiLearnerEntry kMultiLearners[] = {
-    {"mirl-star", InteractionHandling::kIgnore, "mIRL*: IRL* for each agent, interactions not modelled (section 6.1)"},
-    {"mirl-star-ne", InteractionHandling::kKnownEquilibrium,
+    {"mirl-star", InteractionHandling::kIgnore, false, JointEStep::kGibbs, JointSampler::kBlocked,
+     "mIRL*: IRL* for each agent, interactions not modelled (section 6.1)"},
+    {"mirl-star-ne", InteractionHandling::kKnownEquilibrium, false, JointEStep::kGibbs, JointSampler::kBlocked,
      "mIRL*+ne: the interaction file's equilibrium overrides the policies at interactions (section 6.1.1)"},
-    {"mirl-star-int", InteractionHandling::kWeighted,
+    {"mirl-star-int", InteractionHandling::kWeighted, false, JointEStep::kGibbs, JointSampler::kBlocked,
      "mIRL*+Int: every pure equilibrium of the game, weighted by omega (section 6.1.2)"},
+    {"mhdem-enumerate", InteractionHandling::kKnownEquilibrium, true, JointEStep::kEnumeration, JointSampler::kBlocked,
+     "multi-agent Hidden Data EM, exact E-step listing every joint completion (tiny problems; section 6.3)"},
+    {"mhdem-gibbs", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kGibbs,
+     "multi-agent Hidden Data EM, Gibbs E-step, one node at a time (section 6.3)"},
+    {"mhdem-blocked", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kBlocked,
+     "multi-agent Hidden Data EM, blocked Gibbs: one agent's state and action at a step"},
+    {"mhdem-ma-blocked", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kAgentsBlocked,
+     "multi-agent Hidden Data EM, multi-agent blocked Gibbs: every agent's state and action at a step"},
+    {"mhdem-blocked-3", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs,
+     JointSampler::kMultiStepBlocked, "multi-agent Hidden Data EM, blocked Gibbs over 3 steps of one agent"},
 };
 
 /// One M-step (for kMaxEnt: the optimiser of the dual).

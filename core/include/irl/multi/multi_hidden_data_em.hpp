@@ -1,0 +1,811 @@
+#pragma once
+/// \file
+/// Multi-agent Hidden Data EM (section 6.3 of Bogert's dissertation) with a known equilibrium:
+/// the hidden states and actions of all agents of a joint demonstration set (the joint layout of
+/// irl/multi/interaction.hpp) are completed under the interacting model, and each agent's
+/// reward weights are then learned by the MaxEnt M-step from its expected feature counts.
+///
+/// The model of a complete joint trajectory X is the joint simulation's (interaction.hpp):
+///   Pr(X) = prod_i [ mu0_i(s^i_0) prod_t Pr(a^i_t | s^i_t, status_t) T^i(s^i_t, a^i_t, s^i_{t+1} | status_t) ],
+/// where status_t, which agents are interacting at step t and at which step of their strategy,
+/// is a deterministic function of the joint states up to t (the interaction rule). Outside an
+/// interaction Pr(a | s) is the agent's stationary soft-max policy and T^i its MDP's; during one
+/// the action is the equilibrium strategy's (probability 1) and the move completes with
+/// probability iota, else the agent stays (T^I and Pr(A^I | S^I, S^J) of section 6.3). As in
+/// the single-agent E-steps a small floor is added to every action probability, so that no
+/// completion the observations allow has probability 0; a mu0 term enters only for a hidden
+/// first state (a log may start mid-way).
+///
+/// What each agent's M-step matches. At steps where the agent plays its policy the completed
+/// (s, a) counts; at steps where it interacts, the action was the equilibrium's and says nothing
+/// about its reward, so the step counts as the policy's own expectation at that state,
+/// sum_a pi(a | s) phi(s, a), as a hidden action would.
+///
+/// E-steps (`JointEStep`):
+///  - kEnumeration: every completion of every joint trajectory weighed by Pr(X); exact, and
+///    exponential in the hidden nodes: the reference for small problems.
+///  - kGibbs: a Markov chain over the completions (Monte-Carlo EM), started from each agent's
+///    exact posterior draw under its own policy alone (forward filtering, backward sampling,
+///    interactions left out), with the samplers of section 6.3 (`JointSampler`):
+///      kGibbs          one node (a state or an action) at a time;
+///      kBlocked        one agent's state and action at a step, agents alternating;
+///      kAgentsBlocked  every agent's state and action at a step ("Multi-Agent Blocked Gibbs");
+///      kMultiStepBlocked  `block_length` steps of one agent, agents alternating ("X Timestep
+///                      Blocked Gibbs"): the block is proposed by forward filtering and backward
+///                      sampling under the interaction status the chain has now, and accepted by
+///                      the Metropolis-Hastings ratio, since drawing it changes that status.
+///    A node's conditional needs the interaction status of every later step its value can
+///    change: the chain replays the rule from the node until the status is again the one it
+///    had, so a draw costs the candidates times a few steps, not times the trajectory.
+///    Every draw is integer-sampled (QuantiseLogWeights, SampleQuantised), so a chain is
+///    bit-identical on every target.
+///
+/// The policy is the stationary one (soft value iteration to convergence, S x A per agent).
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+
+#include "irl/core/arena.hpp"
+#include "irl/core/deadline.hpp"
+#include "irl/core/math.hpp"
+#include "irl/core/random.hpp"
+#include "irl/core/status.hpp"
+#include "irl/learning/demonstrations.hpp"
+#include "irl/learning/e_step.hpp"
+#include "irl/learning/maxent.hpp"
+#include "irl/mdp/mdp.hpp"
+#include "irl/mdp/trajectory.hpp"
+#include "irl/multi/interaction.hpp"
+#include "irl/multi/mirl_star.hpp"
+#include "irl/solvers/soft_value_iteration.hpp"
+
+namespace irl {
+
+enum class JointEStep : std::uint8_t { kEnumeration, kGibbs };
+enum class JointSampler : std::uint8_t { kGibbs, kBlocked, kAgentsBlocked, kMultiStepBlocked };
+
+struct JointGibbsOptions {
+  JointSampler sampler = JointSampler::kBlocked;
+  int block_length = 3;  ///< kMultiStepBlocked: steps per block
+  int burn_in = 10;      ///< sweeps discarded at the start of each chain
+  int samples = 50;      ///< sweeps kept per chain
+  int chains = 1;        ///< independent chains per E-step, each from its own start
+  std::uint64_t seed = 1;
+  /// false keeps every chain at its start: a diagnostic that shows what the moves contribute.
+  bool move = true;
+  [[nodiscard]] Status Validate() const {
+    return (block_length >= 1 && burn_in >= 0 && samples >= 1 && chains >= 1) ? Status::kOk
+                                                                               : Status::kInvalidOptions;
+  }
+};
+
+struct MultiHiddenDataEmOptions {
+  JointEStep e_step = JointEStep::kGibbs;
+  JointGibbsOptions gibbs{};
+  /// The M-step: each agent's MaxEnt program (its `policy` is taken as kStationary).
+  MaxEntOptions m_step{};
+  int max_iterations = 30;
+  double weight_tolerance = 1e-3;  ///< stop when no weight moved more than this
+  /// The strategy each agent plays at interactions (N entries).
+  std::span<const std::int32_t> equilibrium{};
+  /// Optional N x S mask: where agent i can be when hidden. Empty: anywhere.
+  std::span<const std::uint8_t> hidden_candidates{};
+  double action_floor = 1e-12;
+  std::uint64_t max_completions = 1'000'000;  ///< kEnumeration, per joint trajectory
+  Deadline deadline{};
+  ParallelExecutor executor{};  ///< the agents' M-steps
+
+  MultiHiddenDataEmOptions() { m_step.policy = MaxEntPolicy::kStationary; }
+  [[nodiscard]] Status Validate() const {
+    IRL_RETURN_IF_ERROR(gibbs.Validate());
+    IRL_RETURN_IF_ERROR(m_step.Validate());
+    return (max_iterations >= 1 && weight_tolerance >= 0.0 && action_floor >= 0.0 && max_completions >= 1)
+               ? Status::kOk
+               : Status::kInvalidOptions;
+  }
+};
+
+struct MultiHiddenDataEmSummary {
+  int iterations = 0;
+  Termination termination = Termination::kIterationLimit;
+  double log_likelihood = 0.0;  ///< kEnumeration: log Pr(Y) at the last E-step
+  std::int64_t draws = 0;       ///< kGibbs: blocks drawn in all E-steps
+  std::int64_t proposals_accepted = 0;  ///< kMultiStepBlocked
+};
+
+struct MultiHiddenDataEmCapacity {
+  std::int32_t agents = 2;
+  int horizon = 0;          ///< longest part
+  std::size_t block_candidates = 0;  ///< largest candidate set of a draw (e.g. (S A)^N for kAgentsBlocked)
+};
+
+struct MultiHiddenDataEmWorkspace {
+  MaxEntWorkspace maxent[kMaxAgents]{};
+  DemonstrationStatistics stats[kMaxAgents]{};
+  std::span<double> weights_before{};  ///< sum F
+  std::span<Step> chain{};             ///< N * H: the current completion of one joint trajectory
+  std::span<double> factor{};          ///< N * H: log factor of each agent's step
+  std::span<std::int8_t> status{};     ///< N * H: interaction step of each agent's step, -1 when not
+  std::span<JointState> entering{};    ///< H + 1: the status entering each step
+  std::span<double> log_weights{};     ///< block_candidates
+  std::span<double> weights{};         ///< block_candidates (scratch of the draws)
+  std::span<std::uint32_t> thresholds{};  ///< block_candidates
+  std::span<double> alpha{};           ///< block_length-or-H * S * A (FFBS)
+  std::span<Step> proposal{};          ///< H (kMultiStepBlocked)
+  std::span<std::int32_t> hidden_nodes{};  ///< 2 N H (kEnumeration)
+  std::span<Status> task_status{};     ///< N
+  MultiHiddenDataEmCapacity capacity{};
+
+  [[nodiscard]] static constexpr std::size_t Bytes(std::span<const MdpSizes> sizes, const MultiHiddenDataEmCapacity& c) {
+    std::size_t total = 0;
+    std::size_t features = 0;
+    const auto n = static_cast<std::size_t>(c.agents);
+    const auto h = static_cast<std::size_t>(c.horizon);
+    for (const MdpSizes& z : sizes) {
+      total += MaxEntWorkspace::Bytes(z, c.horizon) + DemonstrationStatistics::Bytes(z, c.horizon);
+      features += static_cast<std::size_t>(z.features);
+    }
+    const std::size_t rows = sizes.empty() ? 1 : sizes[0].rows();
+    const std::size_t candidates = c.block_candidates > rows ? c.block_candidates : rows;
+    return total + ArenaBytes<double>(features > 0 ? features : 1) + ArenaBytes<Step>(n * h) +
+           ArenaBytes<double>(n * h) + ArenaBytes<std::int8_t>(n * h) + ArenaBytes<JointState>(h + 1) +
+           2 * ArenaBytes<double>(candidates) + ArenaBytes<std::uint32_t>(candidates) + ArenaBytes<double>(h * rows) +
+           ArenaBytes<Step>(h) + ArenaBytes<std::int32_t>(2 * n * h) + ArenaBytes<Status>(n);
+  }
+  [[nodiscard]] Status Create(Arena& arena, std::span<const MdpSizes> sizes, const MultiHiddenDataEmCapacity& c) {
+    if (c.agents < 2 || c.agents > kMaxAgents || sizes.size() != static_cast<std::size_t>(c.agents) || c.horizon < 1) {
+      return Status::kInvalidArgument;
+    }
+    std::size_t features = 0;
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+      if (sizes[i].states != sizes[0].states || sizes[i].actions != sizes[0].actions) return Status::kInvalidArgument;
+      IRL_RETURN_IF_ERROR(maxent[i].Create(arena, sizes[i], c.horizon));
+      IRL_RETURN_IF_ERROR(stats[i].Create(arena, sizes[i], c.horizon));
+      features += static_cast<std::size_t>(sizes[i].features);
+    }
+    const auto n = static_cast<std::size_t>(c.agents);
+    const auto h = static_cast<std::size_t>(c.horizon);
+    const std::size_t rows = sizes[0].rows();
+    const std::size_t candidates = c.block_candidates > rows ? c.block_candidates : rows;
+    weights_before = arena.Allocate<double>(features > 0 ? features : 1);
+    chain = arena.Allocate<Step>(n * h);
+    factor = arena.Allocate<double>(n * h);
+    status = arena.Allocate<std::int8_t>(n * h);
+    entering = arena.Allocate<JointState>(h + 1);
+    log_weights = arena.Allocate<double>(candidates);
+    weights = arena.Allocate<double>(candidates);
+    thresholds = arena.Allocate<std::uint32_t>(candidates);
+    alpha = arena.Allocate<double>(h * rows);
+    proposal = arena.Allocate<Step>(h);
+    hidden_nodes = arena.Allocate<std::int32_t>(2 * n * h);
+    task_status = arena.Allocate<Status>(n);
+    capacity = c;
+    return arena.failed() ? Status::kCapacityExceeded : Status::kOk;
+  }
+  /// Agent i's stationary policy (S x A) at the returned weights.
+  [[nodiscard]] std::span<const double> policy(std::size_t i, std::size_t rows) const {
+    return std::span<const double>(maxent[i].policy).first(rows);
+  }
+};
+
+namespace detail {
+
+inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+/// One joint trajectory's chain: the completion, the cached log factors and statuses, and the
+/// replay of the interaction rule that keeps them consistent.
+struct JointChain {
+  const InteractionModel* model = nullptr;
+  std::span<const MdpView> mdps{};
+  std::span<const std::span<const double>> policies{};  ///< per agent, S x A
+  std::span<const std::int32_t> profile{};
+  MultiHiddenDataEmWorkspace* w = nullptr;
+  std::size_t lengths[kMaxAgents]{};
+  std::size_t horizon = 0;
+  std::size_t width = 0;  ///< agents
+  double floor = 0.0;
+
+  [[nodiscard]] Step& X(std::size_t i, std::size_t t) const { return w->chain[i * w->capacity.horizon + t]; }
+  [[nodiscard]] double& Factor(std::size_t i, std::size_t t) const {
+    return w->factor[i * static_cast<std::size_t>(w->capacity.horizon) + t];
+  }
+  [[nodiscard]] std::int8_t& StatusAt(std::size_t i, std::size_t t) const {
+    return w->status[i * static_cast<std::size_t>(w->capacity.horizon) + t];
+  }
+
+  /// log Pr of agent i's step t given its interaction step k (-1: not interacting).
+  [[nodiscard]] double StepFactor(std::size_t i, std::size_t t, int k, bool hidden_first) const {
+    const MdpView& mdp = mdps[i];
+    const Step x = X(i, t);
+    double lp = 0.0;
+    if (t == 0 && hidden_first) {
+      const double p0 = mdp.initial[static_cast<std::size_t>(x.state)];
+      if (!(p0 > 0.0)) return -kInfinity;
+      lp += Log(p0);
+    }
+    const std::size_t row = mdp.Row(x.state, x.action);
+    if (!mdp.IsApplicable(x.state, x.action)) return -kInfinity;
+    double pa = 0.0;
+    if (k >= 0) {
+      pa = (x.action == model->Action(profile[i], k) ? 1.0 : 0.0) + floor;
+    } else {
+      pa = policies[i][row] + floor;
+    }
+    if (!(pa > 0.0)) return -kInfinity;
+    lp += Log(pa);
+    if (t + 1 < lengths[i]) {
+      if (mdp.IsTerminal(x.state)) return -kInfinity;
+      const std::int32_t next = X(i, t + 1).state;
+      double pt = mdp.Transition(x.state, x.action, next);
+      if (k >= 0) pt = model->completion * pt + (1.0 - model->completion) * (next == x.state ? 1.0 : 0.0);
+      if (!(pt > 0.0)) return -kInfinity;
+      lp += Log(pt);
+    }
+    return lp;
+  }
+
+  /// Runs step t of the rule from the status entering it (`x`, updated to the status entering
+  /// t + 1) and returns the sum of the agents' step factors; writes each agent's factor and
+  /// interaction step to `factors` / `steps` when given.
+  double Step_(JointState& x, std::size_t t, std::span<const std::uint8_t> hidden_first, double* factors,
+               std::int8_t* steps) const {
+    for (std::size_t i = 0; i < width; ++i) {
+      x.active[i] = t < lengths[i];
+      if (x.active[i]) x.state[i] = X(i, t).state;
+    }
+    StartInteractions(*model, x);
+    double total = 0.0;
+    for (std::size_t i = 0; i < width; ++i) {
+      if (!x.active[i]) {
+        x.before[i] = kHidden;
+        continue;
+      }
+      const int k = x.interaction_step[i];
+      const double f = StepFactor(i, t, k, hidden_first[i] != 0);
+      if (factors != nullptr) factors[i] = f;
+      if (steps != nullptr) steps[i] = static_cast<std::int8_t>(k);
+      total += f;
+      x.before[i] = x.state[i];
+      if (k >= 0 && ++x.interaction_step[i] >= model->length) x.interaction_step[i] = -1;
+    }
+    return total;
+  }
+
+  [[nodiscard]] bool SameStatus(const JointState& a, const JointState& b) const {
+    for (std::size_t i = 0; i < width; ++i) {
+      if (a.before[i] != b.before[i] || a.interaction_step[i] != b.interaction_step[i]) return false;
+      for (std::size_t j = i + 1; j < width; ++j) {
+        if (a.engaged[i][j] != b.engaged[i][j]) return false;
+      }
+    }
+    return true;
+  }
+
+  /// Replays steps from `from` (the chain's values already changed at steps >= from) until
+  /// `at_least` has been replayed and the status entering the next step equals the cached one.
+  /// Returns the new minus the old log probability of the replayed steps; with `commit`, stores
+  /// the new factors, statuses and entering statuses.
+  double Replay(std::size_t from, std::size_t at_least, std::span<const std::uint8_t> hidden_first, bool commit) const {
+    JointState x = w->entering[from];
+    double delta = 0.0;
+    double factors[kMaxAgents];
+    std::int8_t steps[kMaxAgents];
+    for (std::size_t t = from; t < horizon; ++t) {
+      const double total = Step_(x, t, hidden_first, factors, steps);
+      for (std::size_t i = 0; i < width; ++i) {
+        if (t >= lengths[i]) continue;
+        delta += factors[i] - Factor(i, t);
+        if (commit) {
+          Factor(i, t) = factors[i];
+          StatusAt(i, t) = steps[i];
+        }
+      }
+      (void)total;
+      const bool settled = t >= at_least && SameStatus(x, w->entering[t + 1]);
+      if (commit) w->entering[t + 1] = x;
+      if (settled) break;
+    }
+    return delta;
+  }
+
+  /// Computes every factor, status and entering status from scratch; returns log Pr(X).
+  double Rebuild(std::span<const std::uint8_t> hidden_first) const {
+    JointState x;
+    for (std::size_t i = 0; i < width; ++i) {
+      x.before[i] = kHidden;
+      x.interaction_step[i] = -1;
+    }
+    w->entering[0] = x;
+    double total = 0.0;
+    double factors[kMaxAgents];
+    std::int8_t steps[kMaxAgents];
+    for (std::size_t t = 0; t < horizon; ++t) {
+      total += Step_(x, t, hidden_first, factors, steps);
+      for (std::size_t i = 0; i < width; ++i) {
+        if (t >= lengths[i]) continue;
+        Factor(i, t) = factors[i];
+        StatusAt(i, t) = steps[i];
+      }
+      w->entering[t + 1] = x;
+    }
+    return total;
+  }
+};
+
+/// Whether state s may complete a hidden step of agent i.
+inline bool Candidate(std::span<const std::uint8_t> candidates, std::size_t states, std::size_t i, std::int32_t s) {
+  return candidates.empty() || candidates[i * states + static_cast<std::size_t>(s)] != 0;
+}
+
+/// Draws an index from log weights (the first n of w.log_weights) with the integer sampler.
+[[nodiscard]] inline Status DrawLogWeighted(MultiHiddenDataEmWorkspace& w, std::size_t n, Rng& rng, std::size_t* index) {
+  IRL_RETURN_IF_ERROR(QuantiseLogWeights(w.log_weights.first(n), w.weights.first(n), w.thresholds.first(n)));
+  *index = SampleQuantised(w.thresholds.first(n), rng);
+  return Status::kOk;
+}
+
+/// An exact posterior draw of agent i's part under its own policy alone (interactions left
+/// out), by forward filtering and backward sampling, into the chain: the chain's start.
+[[nodiscard]] inline Status DrawAgentStart(const JointChain& c, std::size_t i, std::span<const Step> part,
+                                           std::span<const std::uint8_t> candidates, Rng& rng) {
+  MultiHiddenDataEmWorkspace& w = *c.w;
+  const MdpView& mdp = c.mdps[i];
+  const auto states = static_cast<std::size_t>(mdp.num_states());
+  const auto actions = static_cast<std::size_t>(mdp.num_actions());
+  const std::size_t rows = mdp.sizes.rows();
+  const std::size_t length = part.size();
+  const std::span<const double> pi = c.policies[i];
+  auto allowed = [&](std::size_t t, std::int32_t s, std::int32_t a) {
+    const Step& y = part[t];
+    if (y.state_observed() ? s != y.state : !Candidate(candidates, states, i, s)) return false;
+    if (y.action_observed() && a != y.action) return false;
+    if (!mdp.IsApplicable(s, a)) return false;
+    return !(t + 1 < length && mdp.IsTerminal(s));
+  };
+  for (std::size_t t = 0; t < length; ++t) {
+    const std::span<double> alpha = w.alpha.subspan(t * rows, rows);
+    const std::span<double> message = w.weights.first(states);
+    if (t == 0) {
+      for (std::size_t s = 0; s < states; ++s) message[s] = part[0].state_observed() ? 1.0 : mdp.initial[s];
+    } else {
+      for (double& m : message) m = 0.0;
+      const std::span<const double> before = w.alpha.subspan((t - 1) * rows, rows);
+      for (std::size_t r = 0; r < rows; ++r) {
+        if (before[r] == 0.0) continue;
+        const auto s = static_cast<std::int32_t>(r / actions);
+        const auto a = static_cast<std::int32_t>(r % actions);
+        for (int k = 0; k < mdp.SuccessorCount(s, a); ++k) {
+          message[static_cast<std::size_t>(mdp.Next(s, a, k))] += before[r] * mdp.Probability(s, a, k);
+        }
+      }
+    }
+    double total = 0.0;
+    for (std::size_t r = 0; r < rows; ++r) {
+      const auto s = static_cast<std::int32_t>(r / actions);
+      const auto a = static_cast<std::int32_t>(r % actions);
+      alpha[r] = allowed(t, s, a) ? message[static_cast<std::size_t>(s)] * (pi[r] + c.floor) : 0.0;
+      total += alpha[r];
+    }
+    if (!(total > 0.0)) return Status::kNumericalFailure;  // the observations are impossible under T
+    for (double& v : alpha) v /= total;
+  }
+  for (std::size_t t = length; t-- > 0;) {
+    const std::span<const double> alpha = w.alpha.subspan(t * rows, rows);
+    for (std::size_t r = 0; r < rows; ++r) {
+      double v = alpha[r];
+      if (v != 0.0 && t + 1 < length) {
+        v *= mdp.Transition(static_cast<std::int32_t>(r / actions), static_cast<std::int32_t>(r % actions),
+                            c.X(i, t + 1).state);
+      }
+      w.weights[r] = v;
+    }
+    IRL_RETURN_IF_ERROR(QuantiseWeights(w.weights.first(rows), w.thresholds.first(rows)));
+    const std::size_t r = SampleQuantised(w.thresholds.first(rows), rng);
+    c.X(i, t) = Step{static_cast<std::int32_t>(r / actions), static_cast<std::int32_t>(r % actions)};
+  }
+  return Status::kOk;
+}
+
+/// One block: the hidden variables among `count` (agent, step) pairs drawn jointly from their
+/// conditional given the rest of the chain. Candidates are enumerated in mixed radix; each is
+/// weighed by replaying the interaction rule from the step before the block.
+[[nodiscard]] inline Status DrawBlock(const JointChain& c, std::span<const std::size_t> agents,
+                                      std::span<const std::size_t> steps, bool states_too, bool actions_too,
+                                      std::span<const std::span<const Step>> parts, std::span<const std::uint8_t> hidden_first,
+                                      std::span<const std::uint8_t> candidates, Rng& rng) {
+  MultiHiddenDataEmWorkspace& w = *c.w;
+  const auto states = static_cast<std::size_t>(c.mdps[0].num_states());
+  const auto actions = static_cast<std::size_t>(c.mdps[0].num_actions());
+  // Which variables of the block vary, and their ranges.
+  std::size_t radix[2 * kMaxAgents];
+  bool is_state[2 * kMaxAgents];
+  std::size_t owner[2 * kMaxAgents];
+  std::size_t vars = 0;
+  std::size_t first = c.horizon, last = 0;
+  std::size_t total = 1;
+  for (std::size_t b = 0; b < agents.size(); ++b) {
+    const std::size_t i = agents[b], t = steps[b];
+    if (t >= c.lengths[i]) continue;
+    const Step& y = parts[i][t];
+    first = t < first ? t : first;
+    last = t > last ? t : last;
+    if (states_too && !y.state_observed()) {
+      std::size_t choices = 0;
+      for (std::size_t s = 0; s < states; ++s) choices += Candidate(candidates, states, i, static_cast<std::int32_t>(s)) ? 1 : 0;
+      if (choices == 0) return Status::kNumericalFailure;
+      radix[vars] = choices;
+      is_state[vars] = true;
+      owner[vars++] = b;
+      total *= choices;
+    }
+    if (actions_too && !y.action_observed()) {
+      radix[vars] = actions;
+      is_state[vars] = false;
+      owner[vars++] = b;
+      total *= actions;
+    }
+  }
+  if (vars == 0) return Status::kOk;
+  if (total > w.log_weights.size()) return Status::kCapacityExceeded;
+  const std::size_t from = first > 0 ? first - 1 : 0;
+  bool any_state = false;
+  for (std::size_t v = 0; v < vars; ++v) any_state = any_state || is_state[v];
+  const std::size_t at_least = any_state ? last + 1 : last;
+  Step saved[kMaxAgents];
+  for (std::size_t b = 0; b < agents.size(); ++b) {
+    if (steps[b] < c.lengths[agents[b]]) saved[b] = c.X(agents[b], steps[b]);
+  }
+  auto set_candidate = [&](std::size_t m) {
+    bool ok = true;
+    for (std::size_t v = vars; v-- > 0;) {
+      const std::size_t value = m % radix[v];
+      m /= radix[v];
+      const std::size_t b = owner[v];
+      Step& x = c.X(agents[b], steps[b]);
+      if (is_state[v]) {
+        // The value-th candidate state of the agent.
+        std::size_t pick = value;
+        for (std::size_t st = 0; st < states; ++st) {
+          if (!Candidate(candidates, states, agents[b], static_cast<std::int32_t>(st))) continue;
+          if (pick-- == 0) {
+            x.state = static_cast<std::int32_t>(st);
+            break;
+          }
+        }
+      } else {
+        x.action = static_cast<std::int32_t>(value);
+      }
+    }
+    return ok;
+  };
+  for (std::size_t m = 0; m < total; ++m) {
+    w.log_weights[m] = set_candidate(m) ? c.Replay(from, at_least, hidden_first, false) : -kInfinity;
+  }
+  std::size_t chosen = 0;
+  const Status drawn = DrawLogWeighted(w, total, rng, &chosen);
+  if (drawn != Status::kOk) {
+    for (std::size_t b = 0; b < agents.size(); ++b) {
+      if (steps[b] < c.lengths[agents[b]]) c.X(agents[b], steps[b]) = saved[b];
+    }
+    return drawn;
+  }
+  set_candidate(chosen);
+  c.Replay(from, at_least, hidden_first, true);
+  return Status::kOk;
+}
+
+/// Adds one completed joint trajectory, with weight `weight`, to every agent's statistics
+/// (see the file comment: interacting steps count as the policy's expectation).
+inline void AccumulateChain(const JointChain& c, std::span<const std::span<const Step>> parts, double weight,
+                            const MaxEntOptions& m_step) {
+  MultiHiddenDataEmWorkspace& w = *c.w;
+  for (std::size_t i = 0; i < c.width; ++i) {
+    const MdpView& mdp = c.mdps[i];
+    const auto actions = mdp.num_actions();
+    EStepOutput out;
+    out.stats = &w.stats[i];
+    const std::size_t to_go = StepsToGo(mdp, parts[i], static_cast<std::size_t>(w.stats[i].horizon));
+    const double discount = ModelDiscount(m_step, mdp);
+    double step_weight = 1.0;
+    for (std::size_t t = 0; t < c.lengths[i]; ++t) {
+      const Step x = c.X(i, t);
+      if (c.StatusAt(i, t) < 0) {
+        AddMarginal(mdp, out, to_go, t, mdp.Row(x.state, x.action), weight, step_weight);
+      } else {
+        for (std::int32_t a = 0; a < actions; ++a) {
+          const std::size_t row = mdp.Row(x.state, a);
+          const double p = c.policies[i][row];
+          if (p > 0.0 && mdp.IsApplicable(x.state, a)) AddMarginal(mdp, out, to_go, t, row, weight * p, step_weight);
+        }
+      }
+      step_weight *= discount;
+    }
+  }
+}
+
+/// The joint E-step of the file comment into every agent's statistics.
+[[nodiscard]] inline Status JointExpectation(const InteractionModel& model, std::span<const MdpView> mdps,
+                                             const TrajectoryStorage& set,
+                                             std::span<const std::span<const double>> policies,
+                                             const MultiHiddenDataEmOptions& options, const MaxEntOptions& m_step,
+                                             int iteration, MultiHiddenDataEmWorkspace& w,
+                                             MultiHiddenDataEmSummary& sum) {
+  const auto n = static_cast<std::size_t>(model.agents);
+  const auto joint = static_cast<std::size_t>(set.size()) / n;
+  const double share = 1.0 / static_cast<double>(joint);
+  const auto states = static_cast<std::size_t>(mdps[0].num_states());
+  for (std::size_t i = 0; i < n; ++i) {
+    DemonstrationStatistics& st = w.stats[i];
+    for (double& x : st.feature_counts) x = 0.0;
+    for (double& x : st.start) x = 0.0;
+    for (double& x : st.step_weights) x = 0.0;
+    for (double& x : st.entry) x = 0.0;
+    std::size_t longest = 0;
+    st.used_steps = 0;
+    for (std::size_t j = 0; j < joint; ++j) {
+      const std::size_t length = set.Trajectory(static_cast<std::int32_t>(j * n + i)).size();
+      longest = length > longest ? length : longest;
+      st.used_steps += static_cast<int>(length);
+      double weight = share;
+      const double discount = ModelDiscount(m_step, mdps[i]);
+      for (std::size_t t = 0; t < length; ++t) {
+        st.step_weights[t] += weight;
+        weight *= discount;
+      }
+    }
+    st.horizon = static_cast<int>(longest);
+    st.trajectories = static_cast<int>(joint);
+  }
+  sum.log_likelihood = 0.0;
+  for (std::size_t j = 0; j < joint; ++j) {
+    std::span<const Step> parts[kMaxAgents];
+    std::uint8_t hidden_first[kMaxAgents];
+    JointChain c;
+    c.model = &model;
+    c.mdps = mdps;
+    c.policies = policies;
+    c.profile = options.equilibrium;
+    c.w = &w;
+    c.width = n;
+    c.floor = options.action_floor;
+    for (std::size_t i = 0; i < n; ++i) {
+      parts[i] = set.Trajectory(static_cast<std::int32_t>(j * n + i));
+      c.lengths[i] = parts[i].size();
+      c.horizon = parts[i].size() > c.horizon ? parts[i].size() : c.horizon;
+      hidden_first[i] = !parts[i].empty() && !parts[i][0].state_observed() ? 1 : 0;
+    }
+    const std::span<const std::span<const Step>> part_view(parts, n);
+    const std::span<const std::uint8_t> first_view(hidden_first, n);
+    if (options.e_step == JointEStep::kEnumeration) {
+      // Every completion, twice: the normaliser, then the weighted counts.
+      std::size_t vars = 0;
+      std::uint64_t total = 1;
+      for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t t = 0; t < c.lengths[i]; ++t) {
+          c.X(i, t) = Step{parts[i][t].state_observed() ? parts[i][t].state : 0,
+                           parts[i][t].action_observed() ? parts[i][t].action : 0};
+          for (int kind = 0; kind < 2; ++kind) {
+            const bool hidden = kind == 0 ? !parts[i][t].state_observed() : !parts[i][t].action_observed();
+            if (!hidden) continue;
+            w.hidden_nodes[vars++] = static_cast<std::int32_t>((i * static_cast<std::size_t>(w.capacity.horizon) + t) * 2 +
+                                                               static_cast<std::size_t>(kind));
+            std::size_t choices = static_cast<std::size_t>(mdps[i].num_actions());
+            if (kind == 0) {
+              choices = 0;
+              for (std::size_t s = 0; s < states; ++s) {
+                choices += Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(s)) ? 1 : 0;
+              }
+            }
+            if (choices == 0) return Status::kNumericalFailure;
+            const auto radix = static_cast<std::uint64_t>(choices);
+            total = total > options.max_completions / radix ? options.max_completions + 1 : total * radix;
+          }
+        }
+      }
+      if (total > options.max_completions) return Status::kCapacityExceeded;
+      auto set_completion = [&](std::uint64_t m) {
+        const bool ok = true;
+        for (std::size_t v = vars; v-- > 0;) {
+          const auto code = static_cast<std::size_t>(w.hidden_nodes[v]);
+          const std::size_t cell = code / 2;
+          const std::size_t i = cell / static_cast<std::size_t>(w.capacity.horizon);
+          const std::size_t t = cell % static_cast<std::size_t>(w.capacity.horizon);
+          Step& x = c.X(i, t);
+          if (code % 2 == 0) {
+            // The (m mod choices)-th candidate state of agent i.
+            std::size_t choices = 0;
+            for (std::size_t s = 0; s < states; ++s) {
+              choices += Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(s)) ? 1 : 0;
+            }
+            std::size_t pick = static_cast<std::size_t>(m % choices);
+            m /= choices;
+            for (std::size_t s = 0; s < states; ++s) {
+              if (!Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(s))) continue;
+              if (pick-- == 0) {
+                x.state = static_cast<std::int32_t>(s);
+                break;
+              }
+            }
+          } else {
+            const auto a = static_cast<std::uint64_t>(mdps[i].num_actions());
+            x.action = static_cast<std::int32_t>(m % a);
+            m /= a;
+          }
+        }
+        return ok;
+      };
+      double log_z = -kInfinity;
+      for (std::uint64_t m = 0; m < total; ++m) {
+        if (!set_completion(m)) continue;
+        const double lp = c.Rebuild(first_view);
+        if (lp == -kInfinity) continue;
+        log_z = log_z == -kInfinity ? lp : (lp > log_z ? lp + Log(1.0 + Exp(log_z - lp)) : log_z + Log(1.0 + Exp(lp - log_z)));
+      }
+      if (log_z == -kInfinity) return Status::kNumericalFailure;
+      sum.log_likelihood += log_z;
+      for (std::uint64_t m = 0; m < total; ++m) {
+        if (!set_completion(m)) continue;
+        const double lp = c.Rebuild(first_view);
+        if (lp == -kInfinity) continue;
+        AccumulateChain(c, part_view, share * Exp(lp - log_z), m_step);
+      }
+      continue;
+    }
+    const JointGibbsOptions& g = options.gibbs;
+    const double weight = share / (static_cast<double>(g.chains) * static_cast<double>(g.samples));
+    for (int r = 0; r < g.chains; ++r) {
+      Rng rng(g.seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(iteration) * 1000003ULL +
+                                                 static_cast<std::uint64_t>(j) * 101ULL + static_cast<std::uint64_t>(r) + 1));
+      for (std::size_t i = 0; i < n; ++i) {
+        IRL_RETURN_IF_ERROR(DrawAgentStart(c, i, parts[i], options.hidden_candidates, rng));
+      }
+      if (!(c.Rebuild(first_view) > -kInfinity)) return Status::kNumericalFailure;
+      std::size_t agents[kMaxAgents];
+      std::size_t steps[kMaxAgents];
+      for (int sweep = 0; sweep < g.burn_in + g.samples; ++sweep) {
+        if (options.deadline.Expired()) return Status::kOk;  // the caller sees the deadline and stops
+        for (std::size_t t = 0; t < c.horizon && g.move; ++t) {
+          if (g.sampler == JointSampler::kAgentsBlocked) {
+            for (std::size_t i = 0; i < n; ++i) {
+              agents[i] = i;
+              steps[i] = t;
+            }
+            IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, n), std::span<const std::size_t>(steps, n),
+                                          true, true, part_view, first_view, options.hidden_candidates, rng));
+            ++sum.draws;
+            continue;
+          }
+          for (std::size_t i = 0; i < n; ++i) {
+            agents[0] = i;
+            steps[0] = t;
+            if (g.sampler == JointSampler::kMultiStepBlocked) {
+              if (t % static_cast<std::size_t>(g.block_length) != 0) continue;
+              std::size_t count = 0;
+              for (std::size_t u = t; u < t + static_cast<std::size_t>(g.block_length) && u < c.lengths[i]; ++u) {
+                agents[count] = i;
+                steps[count++] = u;
+              }
+              if (count == 0) continue;
+              IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, count),
+                                            std::span<const std::size_t>(steps, count), true, true, part_view, first_view,
+                                            options.hidden_candidates, rng));
+            } else if (g.sampler == JointSampler::kBlocked) {
+              IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, 1), std::span<const std::size_t>(steps, 1),
+                                            true, true, part_view, first_view, options.hidden_candidates, rng));
+            } else {
+              IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, 1), std::span<const std::size_t>(steps, 1),
+                                            true, false, part_view, first_view, options.hidden_candidates, rng));
+              IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, 1), std::span<const std::size_t>(steps, 1),
+                                            false, true, part_view, first_view, options.hidden_candidates, rng));
+            }
+            ++sum.draws;
+          }
+        }
+        if (sweep >= g.burn_in) AccumulateChain(c, part_view, weight, m_step);
+      }
+    }
+  }
+  return Status::kOk;
+}
+
+}  // namespace detail
+
+/// Multi-agent Hidden Data EM with the equilibrium `options.equilibrium` known (section 6.3):
+/// from zero weights, E-step and per-agent MaxEnt M-steps in turn until no weight moves more
+/// than weight_tolerance or max_iterations pass. `weights` holds every agent's weights, agent 0's
+/// first. With a deadline the run returns kOk and Termination::kDeadline with the weights of the
+/// last complete iteration. Fails with kInvalidOptions, kInvalidArgument (layout, sizes, the
+/// equilibrium), kCapacityExceeded, kNumericalFailure (observations impossible under the model)
+/// or an M-step's status.
+[[nodiscard]] inline Status SolveMultiHiddenDataEm(const InteractionModel& model, std::span<const MdpView> mdps,
+                                                   const TrajectoryStorage& set, const MultiHiddenDataEmOptions& options,
+                                                   MultiHiddenDataEmWorkspace& w, std::span<double> weights,
+                                                   MultiHiddenDataEmSummary* summary) {
+  MultiHiddenDataEmSummary local;
+  MultiHiddenDataEmSummary& sum = summary != nullptr ? *summary : local;
+  sum = MultiHiddenDataEmSummary{};
+  IRL_RETURN_IF_ERROR(options.Validate());
+  IRL_RETURN_IF_ERROR(ValidateInteraction(model, mdps));
+  IRL_RETURN_IF_ERROR(ValidateJointLayout(set, model.agents));
+  const auto n = static_cast<std::size_t>(model.agents);
+  if (set.size() == 0 || w.capacity.agents != model.agents || options.equilibrium.size() != n) {
+    return Status::kInvalidArgument;
+  }
+  if (options.gibbs.sampler == JointSampler::kMultiStepBlocked && options.gibbs.block_length > kMaxAgents) {
+    return Status::kInvalidOptions;
+  }
+  for (const std::int32_t k : options.equilibrium) {
+    if (k < 0 || k >= model.strategies()) return Status::kInvalidArgument;
+  }
+  const auto states = static_cast<std::size_t>(mdps[0].num_states());
+  if (!options.hidden_candidates.empty() && options.hidden_candidates.size() != n * states) return Status::kInvalidArgument;
+  std::size_t offsets[kMaxAgents + 1];
+  detail::WeightOffsets(mdps, offsets);
+  if (weights.size() != offsets[n]) return Status::kInvalidArgument;
+  for (std::int32_t k = 0; k < set.size(); ++k) {
+    const MdpView& mdp = mdps[static_cast<std::size_t>(set.Agent(k))];
+    const std::span<const Step> steps = set.Trajectory(k);
+    if (steps.empty() || steps.size() > static_cast<std::size_t>(w.capacity.horizon)) return Status::kCapacityExceeded;
+    for (const Step& x : steps) {
+      if (x.state_observed() && (x.state < 0 || x.state >= mdp.num_states())) return Status::kIndexOutOfRange;
+      if (x.action_observed() && (x.action < 0 || x.action >= mdp.num_actions())) return Status::kIndexOutOfRange;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(mdps[i].discount < 1.0)) return Status::kInvalidArgument;  // the stationary policy
+  }
+  MaxEntOptions m_step = options.m_step;
+  m_step.policy = MaxEntPolicy::kStationary;
+  m_step.optimizer.deadline = options.deadline;
+  m_step.lbfgs.deadline = options.deadline;
+  const std::size_t rows = mdps[0].sizes.rows();
+  std::span<const double> policies[kMaxAgents];
+  for (std::size_t i = 0; i < n; ++i) policies[i] = w.maxent[i].policy.first(rows);
+  auto refresh = [&](std::size_t i) {
+    IRL_RETURN_IF_ERROR(ComputeReward(mdps[i], weights.subspan(offsets[i], offsets[i + 1] - offsets[i]), w.maxent[i].reward));
+    SoftValueIterationOptions soft = m_step.stationary;
+    soft.deadline = Deadline{};
+    return SolveSoftValueIteration(mdps[i], w.maxent[i].reward, soft, w.maxent[i].soft, w.maxent[i].values,
+                                   w.maxent[i].policy.first(rows), nullptr);
+  };
+  for (double& x : weights) x = 0.0;
+  for (std::size_t i = 0; i < n; ++i) IRL_RETURN_IF_ERROR(refresh(i));
+  sum.termination = Termination::kIterationLimit;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    if (options.deadline.Expired()) {
+      sum.termination = Termination::kDeadline;
+      break;
+    }
+    IRL_RETURN_IF_ERROR(detail::JointExpectation(model, mdps, set, std::span<const std::span<const double>>(policies, n),
+                                                 options, m_step, it, w, sum));
+    if (options.deadline.Expired()) {
+      sum.termination = Termination::kDeadline;
+      break;
+    }
+    for (std::size_t f = 0; f < offsets[n]; ++f) w.weights_before[f] = weights[f];
+    auto m_task = [&](std::int32_t agent) {
+      const auto i = static_cast<std::size_t>(agent);
+      Status s = SolveMaxEnt(mdps[i], w.stats[i], m_step, w.maxent[i],
+                             weights.subspan(offsets[i], offsets[i + 1] - offsets[i]), nullptr);
+      if (s == Status::kOk) s = refresh(i);
+      w.task_status[i] = s;
+    };
+    options.executor.For(static_cast<std::int32_t>(n), m_task);
+    for (std::size_t i = 0; i < n; ++i) IRL_RETURN_IF_ERROR(w.task_status[i]);
+    ++sum.iterations;
+    double moved = 0.0;
+    for (std::size_t f = 0; f < offsets[n]; ++f) {
+      const double d = Abs(weights[f] - w.weights_before[f]);
+      moved = d > moved ? d : moved;
+    }
+    if (moved <= options.weight_tolerance) {
+      sum.termination = Termination::kConverged;
+      break;
+    }
+  }
+  return Status::kOk;
+}
+
+}  // namespace irl

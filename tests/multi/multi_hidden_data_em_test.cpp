@@ -1,0 +1,249 @@
+// Multi-agent Hidden Data EM on the corridor: the sampled E-steps against the exact one, and
+// the learner against single-agent Hidden Data EM that ignores the interaction.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "multi_support.hpp"
+
+namespace irl {
+namespace {
+
+using testing::CorridorWorld;
+using testing::JointSet;
+using testing::kSidestep;
+using testing::kStop;
+using testing::kTurnAround;
+
+constexpr std::array<std::int32_t, 2> kProfile{kTurnAround, kSidestep};
+
+std::array<double, testing::kCorridorFeatures> Scaled(double scale) {
+  auto w = testing::CorridorWeights();
+  for (double& x : w) x *= scale;
+  return w;
+}
+
+/// Soft policies of the true weights times `scale`, the E-step's model (a small scale makes the
+/// agents erratic, so that a hidden stretch has many likely completions).
+std::vector<std::vector<double>> SoftPolicies(const CorridorWorld& world, double scale) {
+  std::vector<std::vector<double>> out;
+  for (const MdpView& mdp : world.mdps) {
+    testing::ArenaBuffer b(SoftValueIterationWorkspace::Bytes(mdp.num_states(), mdp.num_actions()));
+    SoftValueIterationWorkspace sw;
+    std::vector<double> reward(mdp.sizes.rows()), values(static_cast<std::size_t>(mdp.num_states())),
+        policy(mdp.sizes.rows());
+    if (sw.Create(b.arena, mdp.num_states(), mdp.num_actions()) != Status::kOk ||
+        ComputeReward(mdp, Scaled(scale), reward) != Status::kOk ||
+        SolveSoftValueIteration(mdp, reward, {}, sw, values, policy, nullptr) != Status::kOk) {
+      return {};
+    }
+    out.push_back(policy);
+  }
+  return out;
+}
+
+struct EStepResult {
+  Status status = Status::kOk;
+  std::vector<double> counts;  // both agents' feature counts, agent 0's first
+  MultiHiddenDataEmSummary summary;
+};
+
+EStepResult RunEStep(const CorridorWorld& world, const JointSet& set, const std::vector<std::vector<double>>& policies,
+                     MultiHiddenDataEmOptions options) {
+  EStepResult r;
+  const MdpSizes z = world.mdps[0].sizes;
+  const std::array<MdpSizes, 2> sizes{z, z};
+  MultiHiddenDataEmCapacity c;
+  c.agents = 2;
+  c.horizon = 64;
+  c.block_candidates = 48 * 48 * 48;
+  testing::ArenaBuffer buffer(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
+  auto w = std::make_unique<MultiHiddenDataEmWorkspace>();
+  r.status = w->Create(buffer.arena, sizes, c);
+  if (r.status != Status::kOk) return r;
+  options.equilibrium = kProfile;
+  const std::array<std::span<const double>, 2> pi{policies[0], policies[1]};
+  r.status = detail::JointExpectation(world.model(), world.mdps, set, pi, options, options.m_step, 0, *w, r.summary);
+  for (int i = 0; i < 2; ++i) r.counts.insert(r.counts.end(), w->stats[i].feature_counts.begin(), w->stats[i].feature_counts.end());
+  return r;
+}
+
+double MaxDifference(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) d = std::max(d, std::abs(a[k] - b[k]));
+  return d;
+}
+
+TEST(MultiAgentEStep, EverySamplerAgreesWithTheExactEStepAndTheMovesMatter) {
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  const auto policies = SoftPolicies(world, 0.3);
+  ASSERT_EQ(policies.size(), 2u);
+  // One joint trajectory of 10 steps from the erratic experts with cells 3 to 5, where they
+  // meet, hidden: the first seed whose trajectory has 4 hidden steps in all (18^4 = 104976
+  // completions) in which the agents interact.
+  auto set = std::make_unique<JointSet>();
+  const std::array<int, 3> hidden{3, 4, 5};
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(PrepareSampling(world.mdps[static_cast<std::size_t>(i)], policies[static_cast<std::size_t>(i)], {},
+                              world.samplers[static_cast<std::size_t>(i)]),
+              Status::kOk);
+  }
+  int hidden_steps = 0;
+  std::uint64_t seed = 0;
+  std::vector<std::uint8_t> flags;
+  bool interacting = false;
+  while (hidden_steps != 4 || !interacting) {
+    ASSERT_LT(++seed, 2000u);
+    auto complete = std::make_unique<JointSet>();
+    ASSERT_EQ(testing::SampleCorridor(world, kProfile, 1, 10, seed, {}, *complete), Status::kOk);
+    flags.assign(static_cast<std::size_t>(complete->total_steps()), 0);
+    ASSERT_EQ(MarkObservedInteractions(world.model(), *complete, flags), Status::kOk);
+    interacting = false;
+    for (const std::uint8_t f : flags) interacting = interacting || f != 0;
+    ASSERT_EQ(testing::SampleCorridor(world, kProfile, 1, 10, seed, hidden, *set), Status::kOk);
+    hidden_steps = 0;
+    for (std::int32_t k = 0; k < set->size(); ++k) {
+      for (const Step& x : set->Trajectory(k)) hidden_steps += x.state_observed() ? 0 : 1;
+    }
+  }
+  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
+  for (int i = 0; i < 2; ++i) {
+    for (int s = 6; s < 12; ++s) mask[static_cast<std::size_t>(i * testing::kCorridorStates + s)] = 1;
+  }
+  MultiHiddenDataEmOptions options;
+  options.hidden_candidates = mask;
+  options.e_step = JointEStep::kEnumeration;
+  const EStepResult exact = RunEStep(world, *set, policies, options);
+  ASSERT_EQ(exact.status, Status::kOk);
+  options.e_step = JointEStep::kGibbs;
+  options.gibbs.samples = 3000;
+  options.gibbs.chains = 2;
+  for (const JointSampler sampler : {JointSampler::kGibbs, JointSampler::kBlocked, JointSampler::kAgentsBlocked,
+                                     JointSampler::kMultiStepBlocked}) {
+    options.gibbs.sampler = sampler;
+    options.gibbs.move = true;
+    const EStepResult sampled = RunEStep(world, *set, policies, options);
+    ASSERT_EQ(sampled.status, Status::kOk);
+    options.gibbs.move = false;
+    const EStepResult still = RunEStep(world, *set, policies, options);
+    ASSERT_EQ(still.status, Status::kOk);
+    const double moving = MaxDifference(sampled.counts, exact.counts);
+    const double standing = MaxDifference(still.counts, exact.counts);
+    std::printf("seed %d, sampler %d: %d hidden steps, max difference to the exact counts %.4f (moves) %.4f (start only)\n",
+                static_cast<int>(seed), static_cast<int>(sampler), hidden_steps, moving, standing);
+    EXPECT_LT(moving, 0.05) << static_cast<int>(sampler);
+    EXPECT_GT(standing, 3.0 * moving) << static_cast<int>(sampler);
+  }
+}
+
+double Lba(const CorridorWorld& world, std::size_t agent, std::span<const double> stochastic) {
+  const MdpView& mdp = world.mdps[agent];
+  testing::ArenaBuffer mb(MetricsWorkspace::Bytes(mdp.num_states(), mdp.num_actions(), PolicyEvaluationMethod::kDense));
+  MetricsWorkspace mw;
+  std::vector<double> reward(mdp.sizes.rows());
+  LearningMetrics m;
+  if (mw.Create(mb.arena, mdp.num_states(), mdp.num_actions(), PolicyEvaluationMethod::kDense) != Status::kOk ||
+      ComputeReward(mdp, testing::CorridorWeights(), reward) != Status::kOk ||
+      EvaluateLearnedPolicy(mdp, reward, stochastic, mw, &m) != Status::kOk) {
+    return -1.0;
+  }
+  return m.lba;
+}
+
+struct Learned {
+  Status status = Status::kOk;
+  double lba = 0.0;  // mean over the agents
+  MultiHiddenDataEmSummary summary;
+};
+
+Learned LearnJoint(const CorridorWorld& world, const JointSet& set, std::span<const std::uint8_t> mask,
+                   JointSampler sampler) {
+  Learned out;
+  const MdpSizes z = world.mdps[0].sizes;
+  const std::array<MdpSizes, 2> sizes{z, z};
+  MultiHiddenDataEmCapacity c;
+  c.agents = 2;
+  c.horizon = 64;
+  c.block_candidates = 48 * 48;
+  testing::ArenaBuffer buffer(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
+  auto w = std::make_unique<MultiHiddenDataEmWorkspace>();
+  out.status = w->Create(buffer.arena, sizes, c);
+  if (out.status != Status::kOk) return out;
+  MultiHiddenDataEmOptions options;
+  options.equilibrium = kProfile;
+  options.hidden_candidates = mask;
+  options.gibbs.sampler = sampler;
+  options.gibbs.samples = 50;
+  options.gibbs.burn_in = 10;
+  options.gibbs.chains = 1;
+  options.max_iterations = 15;
+  std::vector<double> weights(2 * testing::kCorridorFeatures);
+  out.status = SolveMultiHiddenDataEm(world.model(), world.mdps, set, options, *w, weights, &out.summary);
+  if (out.status != Status::kOk) return out;
+  for (std::size_t i = 0; i < 2; ++i) out.lba += Lba(world, i, w->policy(i, z.rows())) / 2.0;
+  return out;
+}
+
+Learned LearnEachAlone(const CorridorWorld& world, const JointSet& set, std::span<const std::uint8_t> mask) {
+  Learned out;
+  const MdpSizes z = world.mdps[0].sizes;
+  for (std::int32_t i = 0; i < 2; ++i) {
+    auto part = std::make_unique<JointSet>();
+    out.status = CopyAgentTrajectories(set, i, *part);
+    if (out.status != Status::kOk) return out;
+    testing::ArenaBuffer buffer(HiddenDataEmWorkspace::Bytes(z, 64));
+    HiddenDataEmWorkspace w;
+    out.status = w.Create(buffer.arena, z, 64);
+    if (out.status != Status::kOk) return out;
+    HiddenDataEmOptions options;
+    options.e_step = EStepMethod::kForwardBackward;
+    options.m_step.policy = MaxEntPolicy::kStationary;
+    options.hidden_candidates = mask.subspan(static_cast<std::size_t>(i) * testing::kCorridorStates, testing::kCorridorStates);
+    options.initial_weight_range = 0.0;
+    std::vector<double> weights(testing::kCorridorFeatures);
+    out.status = SolveHiddenDataEm(world.mdps[static_cast<std::size_t>(i)], *part, options, w, weights, nullptr);
+    if (out.status != Status::kOk) return out;
+    out.lba += Lba(world, static_cast<std::size_t>(i), w.maxent.policy.first(z.rows())) / 2.0;
+  }
+  return out;
+}
+
+TEST(MultiAgentHiddenDataEm, EverySamplerLearnsBothPatrollersOfTheCorridor) {
+  // The end cells hidden, the interactions in the middle seen. On this small problem
+  // single-agent Hidden Data EM, which ignores the interaction, also reaches LBA 1 (measured,
+  // seeds 1 to 4): the corridor shows the learner works, not that modelling the interaction
+  // pays; that comparison is R13's, on the patrol map.
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
+  const std::array<int, 2> hidden{0, 7};
+  for (int i = 0; i < 2; ++i) {
+    for (const int cell : hidden) {
+      mask[static_cast<std::size_t>(i * testing::kCorridorStates + 2 * cell)] = 1;
+      mask[static_cast<std::size_t>(i * testing::kCorridorStates + 2 * cell + 1)] = 1;
+    }
+  }
+  auto set = std::make_unique<JointSet>();
+  ASSERT_EQ(testing::SampleCorridor(world, kProfile, 10, 40, 1, hidden, *set), Status::kOk);
+  for (const JointSampler sampler : {JointSampler::kGibbs, JointSampler::kBlocked, JointSampler::kAgentsBlocked,
+                                     JointSampler::kMultiStepBlocked}) {
+    const Learned joint = LearnJoint(world, *set, mask, sampler);
+    ASSERT_EQ(joint.status, Status::kOk);
+    EXPECT_GE(joint.lba, 0.95) << static_cast<int>(sampler);
+    EXPECT_GT(joint.summary.draws, 0);
+    EXPECT_GE(joint.summary.iterations, 2);
+  }
+  const Learned alone = LearnEachAlone(world, *set, mask);
+  ASSERT_EQ(alone.status, Status::kOk);
+  EXPECT_GE(alone.lba, 0.95);
+}
+
+}  // namespace
+}  // namespace irl
