@@ -119,6 +119,7 @@ void BM_JointGibbsSweepPatrol(benchmark::State& state) {
   const std::array<irl::MdpSizes, 2> sizes{z, z};
   irl::MultiHiddenDataEmCapacity c;
   c.agents = 2;
+  c.joint_trajectories = 1;
   c.horizon = 180;
   c.block_candidates = 256 * 256;  // both agents hidden: (64 candidate states x 4 actions)^2
   std::vector<std::byte> memory(irl::MultiHiddenDataEmWorkspace::Bytes(sizes, c) + 4096);

@@ -594,7 +594,7 @@ irl::FixedArena<irl::MirlStarWorkspace::Bytes(kCorridorPair, kMirlCapacity) +
 irl::testing::CorridorMdp g_corridor[2];
 irl::FixedTrajectories<2 * kJointTrajectories, kJointSteps> g_joint;
 irl::MirlStarWorkspace g_mirl;
-constexpr irl::MultiHiddenDataEmCapacity kMhdemCapacity{2, kJointLength, 48 * 48};
+constexpr irl::MultiHiddenDataEmCapacity kMhdemCapacity{2, kJointLength, 48 * 48, 5, kJointTrajectories};
 irl::FixedArena<irl::MultiHiddenDataEmWorkspace::Bytes(kCorridorPair, kMhdemCapacity) + 16 * alignof(std::max_align_t)>
     g_mhdem_arena;
 irl::MultiHiddenDataEmWorkspace g_mhdem;

@@ -470,7 +470,7 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm magic",
        "irl: --algorithm: magic not in {maxent,maxent-drop,irl-star,hdem-enumerate,hdem-exact,hdem-gibbs,"
        "hdem-blocked,hdem-blocked-3,mirl-star,mirl-star-ne,mirl-star-int,mhdem-enumerate,mhdem-gibbs,mhdem-blocked,"
-       "mhdem-ma-blocked,mhdem-blocked-3} (see irl learn --help)"},
+       "mhdem-ma-blocked,mhdem-blocked-3,mhdem-int} (see irl learn --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --m-step newton",
        "irl: --m-step: newton not in {lbfgs,lbfgs-ceres,aeg,sgd,sgd-approx,sgd-empirical} (see irl learn --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step sgd",
@@ -847,6 +847,15 @@ TEST_F(IrlProgram, JointDemonstrationsAreSampledAndEachAgentLearned) {
   EXPECT_EQ(em["agents"][0]["policy"].size(), 124u);
   EXPECT_EQ(em["equilibrium"], Json::parse("[0, 4]"));
   EXPECT_GT(em["draws"].get<int>(), 0);
+  // With the equilibrium learned: a posterior over Table 6.1's five, and its largest one named.
+  const Json learned = Json::parse(Ok(std::string(kJointLearn) + " --algorithm mhdem-int --max-seconds 1"));
+  ASSERT_EQ(learned["equilibria"].size(), 5u);
+  ASSERT_EQ(learned["omega"].size(), 5u);
+  std::size_t top = 0;
+  for (std::size_t e = 1; e < 5; ++e) {
+    if (learned["omega"][e].get<double>() > learned["omega"][top].get<double>()) top = e;
+  }
+  EXPECT_EQ(learned["equilibrium"], learned["equilibria"][top]);
 }
 
 TEST_F(IrlProgram, JointLearningRefusesWhatDoesNotFit) {
@@ -855,7 +864,8 @@ TEST_F(IrlProgram, JointLearningRefusesWhatDoesNotFit) {
                  "irl: --algorithm mirl-star-int: learns several interacting agents; give --interaction");
   ExpectBadInput(std::string(kJointLearn) + " --algorithm hdem-exact",
                  "irl: --algorithm hdem-exact: with --interaction the learner is one of mirl-star, mirl-star-ne, "
-                 "mirl-star-int, mhdem-enumerate, mhdem-gibbs, mhdem-blocked, mhdem-ma-blocked, mhdem-blocked-3");
+                 "mirl-star-int, mhdem-enumerate, mhdem-gibbs, mhdem-blocked, mhdem-ma-blocked, mhdem-blocked-3, "
+                 "mhdem-int");
   ExpectBadInput(std::string(kJointLearn) + " --algorithm mirl-star --trace",
                  "irl: --trace: only mirl-star-int has an omega trace");
   ExpectBadInput(std::string(kJointLearn) + " --algorithm mirl-star --m-step aeg",

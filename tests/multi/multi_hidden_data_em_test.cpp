@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -63,6 +64,8 @@ EStepResult RunEStep(const CorridorWorld& world, const JointSet& set, const std:
   c.agents = 2;
   c.horizon = 64;
   c.block_candidates = 48 * 48 * 48;
+  c.joint_trajectories = static_cast<std::size_t>(set.size()) / 2;
+  c.equilibria = 5;
   testing::ArenaBuffer buffer(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
   auto w = std::make_unique<MultiHiddenDataEmWorkspace>();
   r.status = w->Create(buffer.arena, sizes, c);
@@ -161,10 +164,13 @@ struct Learned {
   Status status = Status::kOk;
   double lba = 0.0;  // mean over the agents
   MultiHiddenDataEmSummary summary;
+  std::vector<double> posterior;  // with the equilibrium learned
 };
 
+constexpr std::array<std::int32_t, 10> kEquilibria = {0, 0, 0, 1, 0, 2, 1, 0, 2, 0};
+
 Learned LearnJoint(const CorridorWorld& world, const JointSet& set, std::span<const std::uint8_t> mask,
-                   JointSampler sampler) {
+                   JointSampler sampler, std::span<const std::int32_t> equilibria = {}, int iterations = 15) {
   Learned out;
   const MdpSizes z = world.mdps[0].sizes;
   const std::array<MdpSizes, 2> sizes{z, z};
@@ -172,6 +178,8 @@ Learned LearnJoint(const CorridorWorld& world, const JointSet& set, std::span<co
   c.agents = 2;
   c.horizon = 64;
   c.block_candidates = 48 * 48;
+  c.joint_trajectories = static_cast<std::size_t>(set.size()) / 2;
+  c.equilibria = 5;
   testing::ArenaBuffer buffer(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
   auto w = std::make_unique<MultiHiddenDataEmWorkspace>();
   out.status = w->Create(buffer.arena, sizes, c);
@@ -183,10 +191,12 @@ Learned LearnJoint(const CorridorWorld& world, const JointSet& set, std::span<co
   options.gibbs.samples = 50;
   options.gibbs.burn_in = 10;
   options.gibbs.chains = 1;
-  options.max_iterations = 15;
+  options.max_iterations = iterations;
+  options.equilibria = equilibria;
   std::vector<double> weights(2 * testing::kCorridorFeatures);
   out.status = SolveMultiHiddenDataEm(world.model(), world.mdps, set, options, *w, weights, &out.summary);
   if (out.status != Status::kOk) return out;
+  out.posterior.assign(w->posterior.begin(), w->posterior.begin() + static_cast<std::ptrdiff_t>(equilibria.size() / 2));
   for (std::size_t i = 0; i < 2; ++i) out.lba += Lba(world, i, w->policy(i, z.rows())) / 2.0;
   return out;
 }
@@ -243,6 +253,96 @@ TEST(MultiAgentHiddenDataEm, EverySamplerLearnsBothPatrollersOfTheCorridor) {
   const Learned alone = LearnEachAlone(world, *set, mask);
   ASSERT_EQ(alone.status, Status::kOk);
   EXPECT_GE(alone.lba, 0.95);
+}
+
+TEST(MultiAgentHiddenDataEm, LearnsTheEquilibriumPlayedWhereTheMeetingsAreSeen) {
+  // Beyond the dissertation (section 8.1): the equilibrium in use as a latent variable. Each of
+  // Table 6.1's five (rows and columns Sidestep, Turn around, Stop) generates 10 joint
+  // trajectories of 40 steps; the learner is given all five. With the meetings in view (nothing
+  // hidden, or the end cells hidden) it finds the one played every time; with the middle cells,
+  // where the patrollers meet, hidden, it cannot always (measured: 3 of 5; it takes (Sidestep,
+  // Sidestep) for (Sidestep, Stop) and for (Stop, Sidestep)).
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  const std::vector<std::vector<int>> levels = {{}, {0, 7}, {3, 4}};
+  std::vector<int> found(levels.size(), 0);
+  for (std::size_t level = 0; level < levels.size(); ++level) {
+    const std::vector<int>& hidden = levels[level];
+    std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, hidden.empty() ? 1 : 0);
+    for (int i = 0; i < 2 && !hidden.empty(); ++i) {
+      for (const int cell : hidden) {
+        mask[static_cast<std::size_t>(i * testing::kCorridorStates + 2 * cell)] = 1;
+        mask[static_cast<std::size_t>(i * testing::kCorridorStates + 2 * cell + 1)] = 1;
+      }
+    }
+    for (std::int32_t g = 0; g < 5; ++g) {
+      const std::span<const std::int32_t> truth(kEquilibria.data() + 2 * g, 2);
+      auto set = std::make_unique<JointSet>();
+      ASSERT_EQ(testing::SampleCorridor(world, truth, 10, 40, 200 + static_cast<std::uint64_t>(g), hidden, *set),
+                Status::kOk);
+      const Learned l = LearnJoint(world, *set, mask, JointSampler::kBlocked, kEquilibria, 3);
+      ASSERT_EQ(l.status, Status::kOk);
+      double total = 0.0;
+      for (const double p : l.posterior) total += p;
+      EXPECT_NEAR(total, 1.0, 1e-9);
+      found[level] += l.summary.equilibrium == g ? 1 : 0;
+    }
+    std::printf("%zu cells hidden: the equilibrium played found in %d of 5\n", hidden.size(), found[level]);
+  }
+  EXPECT_EQ(found[0], 5);
+  EXPECT_EQ(found[1], 5);
+  EXPECT_GE(found[2], 1);
+}
+
+TEST(MultiAgentEStep, TheSampledEquilibriumPosteriorIsTheExactOne) {
+  // The E-step problem of the sampler test, the equilibrium among the five learned: the chain's
+  // frequency of each equilibrium against the exact posterior.
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  const auto policies = SoftPolicies(world, 0.3);
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(PrepareSampling(world.mdps[static_cast<std::size_t>(i)], policies[static_cast<std::size_t>(i)], {},
+                              world.samplers[static_cast<std::size_t>(i)]),
+              Status::kOk);
+  }
+  auto set = std::make_unique<JointSet>();
+  const std::array<int, 3> hidden{3, 4, 5};
+  ASSERT_EQ(testing::SampleCorridor(world, kProfile, 1, 10, 48, hidden, *set), Status::kOk);
+  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
+  for (int i = 0; i < 2; ++i) {
+    for (int st = 6; st < 12; ++st) mask[static_cast<std::size_t>(i * testing::kCorridorStates + st)] = 1;
+  }
+  const MdpSizes z = world.mdps[0].sizes;
+  const std::array<MdpSizes, 2> sizes{z, z};
+  MultiHiddenDataEmCapacity c;
+  c.agents = 2;
+  c.horizon = 16;
+  c.block_candidates = 48 * 48;
+  c.equilibria = 5;
+  testing::ArenaBuffer buffer(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
+  auto w = std::make_unique<MultiHiddenDataEmWorkspace>();
+  ASSERT_EQ(w->Create(buffer.arena, sizes, c), Status::kOk);
+  MultiHiddenDataEmOptions options;
+  options.equilibria = kEquilibria;
+  options.hidden_candidates = mask;
+  const std::array<std::span<const double>, 2> pi{policies[0], policies[1]};
+  MultiHiddenDataEmSummary summary;
+  options.e_step = JointEStep::kEnumeration;
+  ASSERT_EQ(detail::JointExpectation(world.model(), world.mdps, *set, pi, options, options.m_step, 0, *w, summary),
+            Status::kOk);
+  const std::vector<double> exact(w->posterior.begin(), w->posterior.begin() + 5);
+  options.e_step = JointEStep::kGibbs;
+  options.gibbs.samples = 3000;
+  ASSERT_EQ(detail::JointExpectation(world.model(), world.mdps, *set, pi, options, options.m_step, 0, *w, summary),
+            Status::kOk);
+  const std::vector<double> sampled(w->posterior.begin(), w->posterior.begin() + 5);
+  std::printf("posterior of the equilibrium, exact:");
+  for (const double p : exact) std::printf(" %.3f", p);
+  std::printf("; sampled:");
+  for (const double p : sampled) std::printf(" %.3f", p);
+  std::printf("\n");
+  EXPECT_LT(MaxDifference(exact, sampled), 0.05);
+  EXPECT_GT(exact[static_cast<std::size_t>(std::max_element(exact.begin(), exact.end()) - exact.begin())], 0.3);
 }
 
 }  // namespace

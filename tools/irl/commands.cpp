@@ -973,15 +973,14 @@ namespace {
 /// lists where a hidden agent can be.
 void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerEntry& learner,
                           const host::InteractionFile& file, std::span<const MdpView> mdps, const TrajectoryStorage& joint,
-                          std::span<const MdpSizes> sizes, std::span<const std::uint8_t> observed, Progress& progress) {
+                          std::span<const MdpSizes> sizes, std::span<const std::uint8_t> observed,
+                          const std::vector<std::int32_t>& candidates_equilibria, Progress& progress) {
   const auto width = static_cast<std::size_t>(file.agents);
-  if (file.equilibrium.empty()) {
-    throw BadInput(Error{options.interaction, "equilibrium", "missing; " + options.algorithm +
-                                                                 " needs the equilibrium played"}
-                       .Message());
-  }
+  const bool learned = !candidates_equilibria.empty();
   MultiHiddenDataEmCapacity capacity;
   capacity.agents = file.agents;
+  capacity.joint_trajectories = static_cast<std::size_t>(joint.size()) / width;
+  capacity.equilibria = std::max<std::int32_t>(1, static_cast<std::int32_t>(candidates_equilibria.size() / width));
   capacity.horizon = std::max(1, LongestTrajectory(joint));
   // The largest block: (S A)^N for the multi-agent block, (S A)^3 for three steps of one agent,
   // S A otherwise (capped: a larger block is refused by the E-step as it meets it).
@@ -999,6 +998,7 @@ void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerE
   solver.gibbs.sampler = learner.sampler;
   solver.gibbs.seed = options.seed;
   solver.equilibrium = file.equilibrium;
+  solver.equilibria = candidates_equilibria;
   std::vector<std::uint8_t> candidates;
   if (!observed.empty()) {
     candidates.resize(observed.size());
@@ -1030,7 +1030,20 @@ void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerE
             JsonList(std::span<const double>(weights).subspan(offset, f)) + ", \"policy\": " + JsonList(policy) + "}";
     offset += f;
   }
-  text += "], \"omega\": [1], \"equilibrium\": " + JsonList(file.equilibrium) + ", \"termination\": \"" +
+  if (learned) {
+    const std::size_t count = candidates_equilibria.size() / width;
+    text += "], \"omega\": " + JsonList(workspace->posterior.first(count)) + ", \"equilibria\": [";
+    for (std::size_t e = 0; e < count; ++e) {
+      text += (e > 0 ? ", " : "") +
+              JsonList(std::span<const std::int32_t>(candidates_equilibria).subspan(e * width, width));
+    }
+    text += "], \"equilibrium\": " +
+            JsonList(std::span<const std::int32_t>(candidates_equilibria)
+                         .subspan(static_cast<std::size_t>(summary.equilibrium) * width, width));
+  } else {
+    text += "], \"omega\": [1], \"equilibrium\": " + JsonList(file.equilibrium);
+  }
+  text += ", \"termination\": \"" +
           std::string(TerminationName(summary.termination)) + "\", \"iterations\": " +
           std::to_string(summary.iterations) + ", \"draws\": " + std::to_string(summary.draws) + ", \"seed\": " +
           std::to_string(options.seed) + ", \"seconds\": " + Number(std::round(seconds * 1000.0) / 1000.0) +
@@ -1057,7 +1070,7 @@ void RunLearnJoint(const LearnOptions& options) {
   refuse(options.l2_given, "--l2");
   refuse(options.sgd_policy_given, "--sgd-policy");
   refuse(options.policy_given, "--policy");
-  if (options.trace && learner->interaction != InteractionHandling::kWeighted) {
+  if (options.trace && (learner->interaction != InteractionHandling::kWeighted || learner->hidden_data_em)) {
     throw BadInput("--trace: only mirl-star-int has an omega trace");
   }
   Progress progress("learn", options.verbosity.quiet, options.verbosity.progress_interval);
@@ -1078,7 +1091,8 @@ void RunLearnJoint(const LearnOptions& options) {
   std::vector<std::int32_t> equilibria;
   if (learner->interaction == InteractionHandling::kKnownEquilibrium) {
     if (file.equilibrium.empty()) {
-      throw BadInput(Error{options.interaction, "equilibrium", "missing; mirl-star-ne needs the equilibrium played"}
+      throw BadInput(Error{options.interaction, "equilibrium",
+                           "missing; " + options.algorithm + " needs the equilibrium played"}
                          .Message());
     }
     equilibria = file.equilibrium;
@@ -1121,7 +1135,9 @@ void RunLearnJoint(const LearnOptions& options) {
   std::vector<MdpSizes> sizes;
   for (const MdpView& m : mdps.views) sizes.push_back(m.sizes);
   if (learner->hidden_data_em) {
-    RunMultiHiddenDataEm(options, *learner, file, mdps.views, *joint, sizes, observed, progress);
+    RunMultiHiddenDataEm(options, *learner, file, mdps.views, *joint, sizes, observed,
+                         learner->interaction == InteractionHandling::kWeighted ? equilibria : std::vector<std::int32_t>{},
+                         progress);
     return;
   }
   MirlStarCapacity capacity;

@@ -1,6 +1,8 @@
 #pragma once
 /// \file
-/// Multi-agent Hidden Data EM (section 6.3 of Bogert's dissertation) with a known equilibrium:
+/// Multi-agent Hidden Data EM (section 6.3 of Bogert's dissertation) with a known equilibrium,
+/// or with the equilibrium learned among candidates (`MultiHiddenDataEmOptions::equilibria`; one
+/// equilibrium for all the data, a latent variable of the E-step, beyond the dissertation):
 /// the hidden states and actions of all agents of a joint demonstration set (the joint layout of
 /// irl/multi/interaction.hpp) are completed under the interacting model, and each agent's
 /// reward weights are then learned by the MaxEnt M-step from its expected feature counts.
@@ -31,9 +33,10 @@
 ///      kBlocked        one agent's state and action at a step, agents alternating;
 ///      kAgentsBlocked  every agent's state and action at a step ("Multi-Agent Blocked Gibbs");
 ///      kMultiStepBlocked  `block_length` steps of one agent, agents alternating ("X Timestep
-///                      Blocked Gibbs"): the block is proposed by forward filtering and backward
-///                      sampling under the interaction status the chain has now, and accepted by
-///                      the Metropolis-Hastings ratio, since drawing it changes that status.
+///                      Blocked Gibbs"): the block is drawn exactly, its candidates enumerated,
+///                      which needs (candidate states x A)^block_length room (block_candidates)
+///                      and is refused with kCapacityExceeded beyond it (the dissertation draws
+///                      the block by forward-backward instead; not built here).
 ///    A node's conditional needs the interaction status of every later step its value can
 ///    change: the chain replays the rule from the node until the status is again the one it
 ///    had, so a draw costs the candidates times a few steps, not times the trajectory.
@@ -88,8 +91,13 @@ struct MultiHiddenDataEmOptions {
   MaxEntOptions m_step{};
   int max_iterations = 30;
   double weight_tolerance = 1e-3;  ///< stop when no weight moved more than this
-  /// The strategy each agent plays at interactions (N entries).
+  /// The strategy each agent plays at interactions (N entries), when it is known.
   std::span<const std::int32_t> equilibrium{};
+  /// Beyond the dissertation (section 8.1's open question): when not empty, E candidate
+  /// equilibria (E x N, e.g. every pure one of FindPureEquilibria) and the one in use is learned
+  /// as a latent variable of the E-step: kEnumeration sums over it, kGibbs draws it after every
+  /// sweep from Pr(e | X) (uniform prior); its posterior is reported. `equilibrium` is then unused.
+  std::span<const std::int32_t> equilibria{};
   /// Optional N x S mask: where agent i can be when hidden. Empty: anywhere.
   std::span<const std::uint8_t> hidden_candidates{};
   double action_floor = 1e-12;
@@ -112,23 +120,25 @@ struct MultiHiddenDataEmSummary {
   Termination termination = Termination::kIterationLimit;
   double log_likelihood = 0.0;  ///< kEnumeration: log Pr(Y) at the last E-step
   std::int64_t draws = 0;       ///< kGibbs: blocks drawn in all E-steps
-  std::int64_t proposals_accepted = 0;  ///< kMultiStepBlocked
+  std::int32_t equilibrium = -1;  ///< with `equilibria`: the index of the largest posterior
 };
 
 struct MultiHiddenDataEmCapacity {
   std::int32_t agents = 2;
   int horizon = 0;          ///< longest part
   std::size_t block_candidates = 0;  ///< largest candidate set of a draw (e.g. (S A)^N for kAgentsBlocked)
+  std::int32_t equilibria = 1;       ///< candidate equilibria when the equilibrium is learned
+  std::size_t joint_trajectories = 1;  ///< joint trajectories whose chains are kept at once (all of the set)
 };
 
 struct MultiHiddenDataEmWorkspace {
   MaxEntWorkspace maxent[kMaxAgents]{};
   DemonstrationStatistics stats[kMaxAgents]{};
   std::span<double> weights_before{};  ///< sum F
-  std::span<Step> chain{};             ///< N * H: the current completion of one joint trajectory
-  std::span<double> factor{};          ///< N * H: log factor of each agent's step
-  std::span<std::int8_t> status{};     ///< N * H: interaction step of each agent's step, -1 when not
-  std::span<JointState> entering{};    ///< H + 1: the status entering each step
+  std::span<Step> chain{};             ///< J * N * H: the current completion of each joint trajectory
+  std::span<double> factor{};          ///< J * N * H: log factor of each agent's step
+  std::span<std::int8_t> status{};     ///< J * N * H: interaction step of each agent's step, -1 when not
+  std::span<JointState> entering{};    ///< J * (H + 1): the status entering each step
   std::span<double> log_weights{};     ///< block_candidates
   std::span<double> weights{};         ///< block_candidates (scratch of the draws)
   std::span<std::uint32_t> thresholds{};  ///< block_candidates
@@ -136,6 +146,8 @@ struct MultiHiddenDataEmWorkspace {
   std::span<Step> proposal{};          ///< H (kMultiStepBlocked)
   std::span<std::int32_t> hidden_nodes{};  ///< 2 N H (kEnumeration)
   std::span<Status> task_status{};     ///< N
+  std::span<double> posterior{};       ///< E: Pr(e | Y) at the last E-step (the equilibrium learned)
+  std::span<double> equilibrium_log{};  ///< J * E: log Pr(Y_j | e) (scratch)
   MultiHiddenDataEmCapacity capacity{};
 
   [[nodiscard]] static constexpr std::size_t Bytes(std::span<const MdpSizes> sizes, const MultiHiddenDataEmCapacity& c) {
@@ -149,10 +161,13 @@ struct MultiHiddenDataEmWorkspace {
     }
     const std::size_t rows = sizes.empty() ? 1 : sizes[0].rows();
     const std::size_t candidates = c.block_candidates > rows ? c.block_candidates : rows;
-    return total + ArenaBytes<double>(features > 0 ? features : 1) + ArenaBytes<Step>(n * h) +
-           ArenaBytes<double>(n * h) + ArenaBytes<std::int8_t>(n * h) + ArenaBytes<JointState>(h + 1) +
+    const std::size_t j = c.joint_trajectories > 0 ? c.joint_trajectories : 1;
+    return total + ArenaBytes<double>(features > 0 ? features : 1) + ArenaBytes<Step>(j * n * h) +
+           ArenaBytes<double>(j * n * h) + ArenaBytes<std::int8_t>(j * n * h) + ArenaBytes<JointState>(j * (h + 1)) +
            2 * ArenaBytes<double>(candidates) + ArenaBytes<std::uint32_t>(candidates) + ArenaBytes<double>(h * rows) +
-           ArenaBytes<Step>(h) + ArenaBytes<std::int32_t>(2 * n * h) + ArenaBytes<Status>(n);
+           ArenaBytes<Step>(h) + ArenaBytes<std::int32_t>(2 * n * h) + ArenaBytes<Status>(n) +
+           ArenaBytes<double>(static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1)) +
+           ArenaBytes<double>(j * static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1));
   }
   [[nodiscard]] Status Create(Arena& arena, std::span<const MdpSizes> sizes, const MultiHiddenDataEmCapacity& c) {
     if (c.agents < 2 || c.agents > kMaxAgents || sizes.size() != static_cast<std::size_t>(c.agents) || c.horizon < 1) {
@@ -170,10 +185,11 @@ struct MultiHiddenDataEmWorkspace {
     const std::size_t rows = sizes[0].rows();
     const std::size_t candidates = c.block_candidates > rows ? c.block_candidates : rows;
     weights_before = arena.Allocate<double>(features > 0 ? features : 1);
-    chain = arena.Allocate<Step>(n * h);
-    factor = arena.Allocate<double>(n * h);
-    status = arena.Allocate<std::int8_t>(n * h);
-    entering = arena.Allocate<JointState>(h + 1);
+    const std::size_t j = c.joint_trajectories > 0 ? c.joint_trajectories : 1;
+    chain = arena.Allocate<Step>(j * n * h);
+    factor = arena.Allocate<double>(j * n * h);
+    status = arena.Allocate<std::int8_t>(j * n * h);
+    entering = arena.Allocate<JointState>(j * (h + 1));
     log_weights = arena.Allocate<double>(candidates);
     weights = arena.Allocate<double>(candidates);
     thresholds = arena.Allocate<std::uint32_t>(candidates);
@@ -181,6 +197,8 @@ struct MultiHiddenDataEmWorkspace {
     proposal = arena.Allocate<Step>(h);
     hidden_nodes = arena.Allocate<std::int32_t>(2 * n * h);
     task_status = arena.Allocate<Status>(n);
+    posterior = arena.Allocate<double>(static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1));
+    equilibrium_log = arena.Allocate<double>(j * static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1));
     capacity = c;
     return arena.failed() ? Status::kCapacityExceeded : Status::kOk;
   }
@@ -206,13 +224,17 @@ struct JointChain {
   std::size_t horizon = 0;
   std::size_t width = 0;  ///< agents
   double floor = 0.0;
+  std::size_t slot = 0;   ///< which joint trajectory's arrays
 
-  [[nodiscard]] Step& X(std::size_t i, std::size_t t) const { return w->chain[i * w->capacity.horizon + t]; }
-  [[nodiscard]] double& Factor(std::size_t i, std::size_t t) const {
-    return w->factor[i * static_cast<std::size_t>(w->capacity.horizon) + t];
+  [[nodiscard]] std::size_t Cell(std::size_t i, std::size_t t) const {
+    const auto h = static_cast<std::size_t>(w->capacity.horizon);
+    return (slot * static_cast<std::size_t>(w->capacity.agents) + i) * h + t;
   }
-  [[nodiscard]] std::int8_t& StatusAt(std::size_t i, std::size_t t) const {
-    return w->status[i * static_cast<std::size_t>(w->capacity.horizon) + t];
+  [[nodiscard]] Step& X(std::size_t i, std::size_t t) const { return w->chain[Cell(i, t)]; }
+  [[nodiscard]] double& Factor(std::size_t i, std::size_t t) const { return w->factor[Cell(i, t)]; }
+  [[nodiscard]] std::int8_t& StatusAt(std::size_t i, std::size_t t) const { return w->status[Cell(i, t)]; }
+  [[nodiscard]] JointState& Entering(std::size_t t) const {
+    return w->entering[slot * (static_cast<std::size_t>(w->capacity.horizon) + 1) + t];
   }
 
   /// log Pr of agent i's step t given its interaction step k (-1: not interacting).
@@ -288,7 +310,7 @@ struct JointChain {
   /// Returns the new minus the old log probability of the replayed steps; with `commit`, stores
   /// the new factors, statuses and entering statuses.
   double Replay(std::size_t from, std::size_t at_least, std::span<const std::uint8_t> hidden_first, bool commit) const {
-    JointState x = w->entering[from];
+    JointState x = Entering(from);
     double delta = 0.0;
     double factors[kMaxAgents];
     std::int8_t steps[kMaxAgents];
@@ -303,8 +325,8 @@ struct JointChain {
         }
       }
       (void)total;
-      const bool settled = t >= at_least && SameStatus(x, w->entering[t + 1]);
-      if (commit) w->entering[t + 1] = x;
+      const bool settled = t >= at_least && SameStatus(x, Entering(t + 1));
+      if (commit) Entering(t + 1) = x;
       if (settled) break;
     }
     return delta;
@@ -317,7 +339,7 @@ struct JointChain {
       x.before[i] = kHidden;
       x.interaction_step[i] = -1;
     }
-    w->entering[0] = x;
+    Entering(0) = x;
     double total = 0.0;
     double factors[kMaxAgents];
     std::int8_t steps[kMaxAgents];
@@ -328,7 +350,7 @@ struct JointChain {
         Factor(i, t) = factors[i];
         StatusAt(i, t) = steps[i];
       }
-      w->entering[t + 1] = x;
+      Entering(t + 1) = x;
     }
     return total;
   }
@@ -559,114 +581,167 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
     st.trajectories = static_cast<int>(joint);
   }
   sum.log_likelihood = 0.0;
-  for (std::size_t j = 0; j < joint; ++j) {
-    std::span<const Step> parts[kMaxAgents];
-    std::uint8_t hidden_first[kMaxAgents];
-    JointChain c;
+  const bool learned = !options.equilibria.empty();
+  const std::size_t profiles = learned ? options.equilibria.size() / n : 1;
+  for (std::size_t e = 0; e < profiles; ++e) w.posterior[e] = 0.0;
+  // Every joint trajectory's chain, in its own slot.
+  std::span<const Step> parts[kMaxAgents];
+  std::uint8_t hidden_first[kMaxAgents];
+  auto make_chain = [&](std::size_t j, JointChain& c) {
     c.model = &model;
     c.mdps = mdps;
     c.policies = policies;
-    c.profile = options.equilibrium;
+    c.profile = learned ? options.equilibria.first(n) : options.equilibrium;
     c.w = &w;
     c.width = n;
     c.floor = options.action_floor;
+    c.slot = j;
+    c.horizon = 0;
     for (std::size_t i = 0; i < n; ++i) {
       parts[i] = set.Trajectory(static_cast<std::int32_t>(j * n + i));
       c.lengths[i] = parts[i].size();
       c.horizon = parts[i].size() > c.horizon ? parts[i].size() : c.horizon;
       hidden_first[i] = !parts[i].empty() && !parts[i][0].state_observed() ? 1 : 0;
     }
-    const std::span<const std::span<const Step>> part_view(parts, n);
-    const std::span<const std::uint8_t> first_view(hidden_first, n);
-    if (options.e_step == JointEStep::kEnumeration) {
-      // Every completion, twice: the normaliser, then the weighted counts.
-      std::size_t vars = 0;
-      std::uint64_t total = 1;
-      for (std::size_t i = 0; i < n; ++i) {
-        for (std::size_t t = 0; t < c.lengths[i]; ++t) {
-          c.X(i, t) = Step{parts[i][t].state_observed() ? parts[i][t].state : 0,
-                           parts[i][t].action_observed() ? parts[i][t].action : 0};
-          for (int kind = 0; kind < 2; ++kind) {
-            const bool hidden = kind == 0 ? !parts[i][t].state_observed() : !parts[i][t].action_observed();
-            if (!hidden) continue;
-            w.hidden_nodes[vars++] = static_cast<std::int32_t>((i * static_cast<std::size_t>(w.capacity.horizon) + t) * 2 +
-                                                               static_cast<std::size_t>(kind));
-            std::size_t choices = static_cast<std::size_t>(mdps[i].num_actions());
-            if (kind == 0) {
-              choices = 0;
-              for (std::size_t s = 0; s < states; ++s) {
-                choices += Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(s)) ? 1 : 0;
+  };
+  const std::span<const std::span<const Step>> part_view(parts, n);
+  const std::span<const std::uint8_t> first_view(hidden_first, n);
+  auto add_log = [](double x, double y) {
+    if (x == -kInfinity) return y;
+    if (y == -kInfinity) return x;
+    return x > y ? x + Log(1.0 + Exp(y - x)) : y + Log(1.0 + Exp(x - y));
+  };
+
+  if (options.e_step == JointEStep::kEnumeration) {
+    // Every completion of every joint trajectory; with the equilibrium learned, under each e,
+    // and Pr(e | Y) proportional to prod_j Pr(Y_j | e) (one equilibrium for all the data).
+    for (int pass = 0; pass < 2; ++pass) {
+      if (pass == 1) {
+        // The posterior of e from the per-trajectory likelihoods of pass 0.
+        double largest = -kInfinity;
+        for (std::size_t e = 0; e < profiles; ++e) {
+          double total = 0.0;
+          for (std::size_t j = 0; j < joint; ++j) total += w.equilibrium_log[j * profiles + e];
+          w.log_weights[e] = total;
+          largest = total > largest ? total : largest;
+        }
+        if (largest == -kInfinity) return Status::kNumericalFailure;
+        double norm = 0.0;
+        for (std::size_t e = 0; e < profiles; ++e) norm += Exp(w.log_weights[e] - largest);
+        for (std::size_t e = 0; e < profiles; ++e) w.posterior[e] = Exp(w.log_weights[e] - largest) / norm;
+        sum.log_likelihood = largest + Log(norm) - Log(static_cast<double>(profiles));
+      }
+      for (std::size_t j = 0; j < joint; ++j) {
+        JointChain c;
+        make_chain(j, c);
+        std::size_t vars = 0;
+        std::uint64_t total = 1;
+        for (std::size_t i = 0; i < n; ++i) {
+          for (std::size_t t = 0; t < c.lengths[i]; ++t) {
+            c.X(i, t) = Step{parts[i][t].state_observed() ? parts[i][t].state : 0,
+                             parts[i][t].action_observed() ? parts[i][t].action : 0};
+            for (int kind = 0; kind < 2; ++kind) {
+              const bool hidden = kind == 0 ? !parts[i][t].state_observed() : !parts[i][t].action_observed();
+              if (!hidden) continue;
+              w.hidden_nodes[vars++] = static_cast<std::int32_t>((i * static_cast<std::size_t>(w.capacity.horizon) + t) * 2 +
+                                                                 static_cast<std::size_t>(kind));
+              std::size_t choices = static_cast<std::size_t>(mdps[i].num_actions());
+              if (kind == 0) {
+                choices = 0;
+                for (std::size_t st = 0; st < states; ++st) {
+                  choices += Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(st)) ? 1 : 0;
+                }
               }
+              if (choices == 0) return Status::kNumericalFailure;
+              const auto radix = static_cast<std::uint64_t>(choices);
+              total = total > options.max_completions / radix ? options.max_completions + 1 : total * radix;
             }
-            if (choices == 0) return Status::kNumericalFailure;
-            const auto radix = static_cast<std::uint64_t>(choices);
-            total = total > options.max_completions / radix ? options.max_completions + 1 : total * radix;
+          }
+        }
+        if (total > options.max_completions) return Status::kCapacityExceeded;
+        auto set_completion = [&](std::uint64_t m) {
+          for (std::size_t v = vars; v-- > 0;) {
+            const auto code = static_cast<std::size_t>(w.hidden_nodes[v]);
+            const std::size_t cell = code / 2;
+            const std::size_t i = cell / static_cast<std::size_t>(w.capacity.horizon);
+            const std::size_t t = cell % static_cast<std::size_t>(w.capacity.horizon);
+            Step& x = c.X(i, t);
+            if (code % 2 == 0) {
+              // The (m mod choices)-th candidate state of agent i.
+              std::size_t choices = 0;
+              for (std::size_t st = 0; st < states; ++st) {
+                choices += Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(st)) ? 1 : 0;
+              }
+              std::size_t pick = static_cast<std::size_t>(m % choices);
+              m /= choices;
+              for (std::size_t st = 0; st < states; ++st) {
+                if (!Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(st))) continue;
+                if (pick-- == 0) {
+                  x.state = static_cast<std::int32_t>(st);
+                  break;
+                }
+              }
+            } else {
+              const auto actions = static_cast<std::uint64_t>(mdps[i].num_actions());
+              x.action = static_cast<std::int32_t>(m % actions);
+              m /= actions;
+            }
+          }
+        };
+        for (std::size_t e = 0; e < profiles; ++e) {
+          if (learned) c.profile = options.equilibria.subspan(e * n, n);
+          if (pass == 0) {
+            double log_e = -kInfinity;
+            for (std::uint64_t m = 0; m < total; ++m) {
+              set_completion(m);
+              log_e = add_log(log_e, c.Rebuild(first_view));
+            }
+            w.equilibrium_log[j * profiles + e] = log_e;
+            continue;
+          }
+          const double log_ye = w.equilibrium_log[j * profiles + e];
+          if (log_ye == -kInfinity || w.posterior[e] == 0.0) continue;
+          for (std::uint64_t m = 0; m < total; ++m) {
+            set_completion(m);
+            const double lp = c.Rebuild(first_view);
+            if (lp == -kInfinity) continue;
+            AccumulateChain(c, part_view, share * w.posterior[e] * Exp(lp - log_ye), m_step);
           }
         }
       }
-      if (total > options.max_completions) return Status::kCapacityExceeded;
-      auto set_completion = [&](std::uint64_t m) {
-        const bool ok = true;
-        for (std::size_t v = vars; v-- > 0;) {
-          const auto code = static_cast<std::size_t>(w.hidden_nodes[v]);
-          const std::size_t cell = code / 2;
-          const std::size_t i = cell / static_cast<std::size_t>(w.capacity.horizon);
-          const std::size_t t = cell % static_cast<std::size_t>(w.capacity.horizon);
-          Step& x = c.X(i, t);
-          if (code % 2 == 0) {
-            // The (m mod choices)-th candidate state of agent i.
-            std::size_t choices = 0;
-            for (std::size_t s = 0; s < states; ++s) {
-              choices += Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(s)) ? 1 : 0;
-            }
-            std::size_t pick = static_cast<std::size_t>(m % choices);
-            m /= choices;
-            for (std::size_t s = 0; s < states; ++s) {
-              if (!Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(s))) continue;
-              if (pick-- == 0) {
-                x.state = static_cast<std::int32_t>(s);
-                break;
-              }
-            }
-          } else {
-            const auto a = static_cast<std::uint64_t>(mdps[i].num_actions());
-            x.action = static_cast<std::int32_t>(m % a);
-            m /= a;
-          }
-        }
-        return ok;
-      };
-      double log_z = -kInfinity;
-      for (std::uint64_t m = 0; m < total; ++m) {
-        if (!set_completion(m)) continue;
-        const double lp = c.Rebuild(first_view);
-        if (lp == -kInfinity) continue;
-        log_z = log_z == -kInfinity ? lp : (lp > log_z ? lp + Log(1.0 + Exp(log_z - lp)) : log_z + Log(1.0 + Exp(lp - log_z)));
-      }
-      if (log_z == -kInfinity) return Status::kNumericalFailure;
-      sum.log_likelihood += log_z;
-      for (std::uint64_t m = 0; m < total; ++m) {
-        if (!set_completion(m)) continue;
-        const double lp = c.Rebuild(first_view);
-        if (lp == -kInfinity) continue;
-        AccumulateChain(c, part_view, share * Exp(lp - log_z), m_step);
-      }
-      continue;
     }
-    const JointGibbsOptions& g = options.gibbs;
-    const double weight = share / (static_cast<double>(g.chains) * static_cast<double>(g.samples));
-    for (int r = 0; r < g.chains; ++r) {
-      Rng rng(g.seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(iteration) * 1000003ULL +
-                                                 static_cast<std::uint64_t>(j) * 101ULL + static_cast<std::uint64_t>(r) + 1));
+    if (!learned) w.posterior[0] = 1.0;
+    return Status::kOk;
+  }
+
+  const JointGibbsOptions& g = options.gibbs;
+  const double weight = share / (static_cast<double>(g.chains) * static_cast<double>(g.samples));
+  const double sweep_weight = 1.0 / (static_cast<double>(g.chains) * static_cast<double>(g.samples));
+  for (int r = 0; r < g.chains; ++r) {
+    Rng rng(g.seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(iteration) * 1000003ULL +
+                                               static_cast<std::uint64_t>(r) + 1));
+    std::size_t current = 0;
+    if (learned) current = static_cast<std::size_t>(rng.UniformBelow(static_cast<std::uint32_t>(profiles)));
+    const std::span<const std::int32_t> chosen_profile =
+        learned ? options.equilibria.subspan(current * n, n) : options.equilibrium;
+    for (std::size_t j = 0; j < joint; ++j) {
+      JointChain c;
+      make_chain(j, c);
+      c.profile = chosen_profile;
       for (std::size_t i = 0; i < n; ++i) {
         IRL_RETURN_IF_ERROR(DrawAgentStart(c, i, parts[i], options.hidden_candidates, rng));
       }
       if (!(c.Rebuild(first_view) > -kInfinity)) return Status::kNumericalFailure;
-      std::size_t agents[kMaxAgents];
-      std::size_t steps[kMaxAgents];
-      for (int sweep = 0; sweep < g.burn_in + g.samples; ++sweep) {
-        if (options.deadline.Expired()) return Status::kOk;  // the caller sees the deadline and stops
-        for (std::size_t t = 0; t < c.horizon && g.move; ++t) {
+    }
+    std::size_t agents[kMaxAgents];
+    std::size_t steps[kMaxAgents];
+    for (int sweep = 0; sweep < g.burn_in + g.samples; ++sweep) {
+      if (options.deadline.Expired()) return Status::kOk;  // the caller sees the deadline and stops
+      for (std::size_t j = 0; j < joint && g.move; ++j) {
+        JointChain c;
+        make_chain(j, c);
+        c.profile = learned ? options.equilibria.subspan(current * n, n) : options.equilibrium;
+        for (std::size_t t = 0; t < c.horizon; ++t) {
           if (g.sampler == JointSampler::kAgentsBlocked) {
             for (std::size_t i = 0; i < n; ++i) {
               agents[i] = i;
@@ -703,7 +778,36 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
             ++sum.draws;
           }
         }
-        if (sweep >= g.burn_in) AccumulateChain(c, part_view, weight, m_step);
+      }
+      if (learned && g.move) {
+        // The equilibrium in use given every completion: Pr(e | X) proportional to prod_j Pr(X_j | e).
+        for (std::size_t e = 0; e < profiles; ++e) {
+          double total = 0.0;
+          for (std::size_t j = 0; j < joint; ++j) {
+            JointChain c;
+            make_chain(j, c);
+            c.profile = options.equilibria.subspan(e * n, n);
+            total += c.Rebuild(first_view);
+          }
+          w.equilibrium_log[e] = total;
+        }
+        for (std::size_t e = 0; e < profiles; ++e) w.log_weights[e] = w.equilibrium_log[e];
+        IRL_RETURN_IF_ERROR(DrawLogWeighted(w, profiles, rng, &current));
+        for (std::size_t j = 0; j < joint; ++j) {
+          JointChain c;
+          make_chain(j, c);
+          c.profile = options.equilibria.subspan(current * n, n);
+          c.Rebuild(first_view);
+        }
+      }
+      if (sweep >= g.burn_in) {
+        for (std::size_t j = 0; j < joint; ++j) {
+          JointChain c;
+          make_chain(j, c);
+          c.profile = learned ? options.equilibria.subspan(current * n, n) : options.equilibrium;
+          AccumulateChain(c, part_view, weight, m_step);
+        }
+        w.posterior[current] += sweep_weight;
       }
     }
   }
@@ -712,7 +816,8 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
 
 }  // namespace detail
 
-/// Multi-agent Hidden Data EM with the equilibrium `options.equilibrium` known (section 6.3):
+/// Multi-agent Hidden Data EM with the equilibrium `options.equilibrium` known (section 6.3), or
+/// with it learned among `options.equilibria` (w.posterior, summary->equilibrium):
 /// from zero weights, E-step and per-agent MaxEnt M-steps in turn until no weight moves more
 /// than weight_tolerance or max_iterations pass. `weights` holds every agent's weights, agent 0's
 /// first. With a deadline the run returns kOk and Termination::kDeadline with the weights of the
@@ -730,13 +835,20 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
   IRL_RETURN_IF_ERROR(ValidateInteraction(model, mdps));
   IRL_RETURN_IF_ERROR(ValidateJointLayout(set, model.agents));
   const auto n = static_cast<std::size_t>(model.agents);
-  if (set.size() == 0 || w.capacity.agents != model.agents || options.equilibrium.size() != n) {
+  const bool learned = !options.equilibria.empty();
+  if (set.size() == 0 || w.capacity.agents != model.agents || (!learned && options.equilibrium.size() != n) ||
+      (learned && options.equilibria.size() % n != 0)) {
     return Status::kInvalidArgument;
+  }
+  if (static_cast<std::size_t>(set.size()) / n > w.capacity.joint_trajectories) return Status::kCapacityExceeded;
+  if (learned && (options.equilibria.size() / n > static_cast<std::size_t>(w.capacity.equilibria) ||
+                  options.equilibria.size() / n > w.log_weights.size())) {
+    return Status::kCapacityExceeded;
   }
   if (options.gibbs.sampler == JointSampler::kMultiStepBlocked && options.gibbs.block_length > kMaxAgents) {
     return Status::kInvalidOptions;
   }
-  for (const std::int32_t k : options.equilibrium) {
+  for (const std::int32_t k : learned ? options.equilibria : options.equilibrium) {
     if (k < 0 || k >= model.strategies()) return Status::kInvalidArgument;
   }
   const auto states = static_cast<std::size_t>(mdps[0].num_states());
@@ -803,6 +915,12 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
     if (moved <= options.weight_tolerance) {
       sum.termination = Termination::kConverged;
       break;
+    }
+  }
+  if (learned) {
+    sum.equilibrium = 0;
+    for (std::size_t e = 1; e < options.equilibria.size() / n; ++e) {
+      if (w.posterior[e] > w.posterior[static_cast<std::size_t>(sum.equilibrium)]) sum.equilibrium = static_cast<std::int32_t>(e);
     }
   }
   return Status::kOk;

@@ -102,6 +102,8 @@ inline constexpr MultiLearnerEntry kMultiLearners[] = {
      "multi-agent Hidden Data EM, multi-agent blocked Gibbs: every agent's state and action at a step"},
     {"mhdem-blocked-3", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs,
      JointSampler::kMultiStepBlocked, "multi-agent Hidden Data EM, blocked Gibbs over 3 steps of one agent"},
+    {"mhdem-int", InteractionHandling::kWeighted, true, JointEStep::kGibbs, JointSampler::kBlocked,
+     "multi-agent Hidden Data EM that also learns which pure equilibrium the agents play (blocked Gibbs)"},
 };
 
 /// One M-step (for kMaxEnt: the optimiser of the dual).
