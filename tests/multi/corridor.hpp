@@ -40,8 +40,9 @@ inline std::array<double, kCorridorFeatures> CorridorWeights() {
   return w;
 }
 
-/// Builds agent `agent`'s corridor MDP (its start differs). Returns false on a failure.
-inline bool BuildCorridor(int agent, CorridorMdp& m) {
+/// Builds agent `agent`'s corridor MDP (its start differs), moves succeeding with `success`.
+/// Returns false on a failure.
+inline bool BuildCorridor(int agent, CorridorMdp& m, double success = kSuccess) {
   if (m.Reset(MdpSizes{kCorridorStates, 3, 2, kCorridorFeatures}, 0.95) != Status::kOk) return false;
   for (int c = 0; c < kCells; ++c) {
     for (int h = 0; h < 2; ++h) {
@@ -52,12 +53,12 @@ inline bool BuildCorridor(int agent, CorridorMdp& m) {
         if (m.AddTransition(s, 0, s, 1.0) != Status::kOk) return false;
         if (m.SetFeature(s, 0, kCells + 1, 1.0) != Status::kOk) return false;
       } else {
-        if (m.AddTransition(s, 0, 2 * ahead + h, kSuccess) != Status::kOk) return false;
-        if (m.AddTransition(s, 0, s, 1.0 - kSuccess) != Status::kOk) return false;
+        if (m.AddTransition(s, 0, 2 * ahead + h, success) != Status::kOk) return false;
+        if (success < 1.0 && m.AddTransition(s, 0, s, 1.0 - success) != Status::kOk) return false;
         if (m.SetFeature(s, 0, 0, 1.0) != Status::kOk) return false;
       }
-      if (m.AddTransition(s, 1, 2 * c + (1 - h), kSuccess) != Status::kOk) return false;
-      if (m.AddTransition(s, 1, s, 1.0 - kSuccess) != Status::kOk) return false;
+      if (m.AddTransition(s, 1, 2 * c + (1 - h), success) != Status::kOk) return false;
+      if (success < 1.0 && m.AddTransition(s, 1, s, 1.0 - success) != Status::kOk) return false;
       const bool away = (c < kCells / 2) == (h == 1);  // west of the middle facing west, or east facing east
       if (m.SetFeature(s, 1, away ? 1 + c : kCells + 1, 1.0) != Status::kOk) return false;
       if (m.AddTransition(s, 2, s, 1.0) != Status::kOk) return false;

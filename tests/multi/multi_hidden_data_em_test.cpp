@@ -345,5 +345,35 @@ TEST(MultiAgentEStep, TheSampledEquilibriumPosteriorIsTheExactOne) {
   EXPECT_GT(exact[static_cast<std::size_t>(std::max_element(exact.begin(), exact.end()) - exact.begin())], 0.3);
 }
 
+TEST(MultiAgentEStep, StartsWhereAFailedInteractionMoveLeftAnAgentInPlace) {
+  // Moves that always succeed: only an interaction's failed move (completion 0.5) leaves an
+  // agent where it was, so a chain started from each agent's own MDP alone could not explain
+  // the observed steps where that happened.
+  CorridorWorld world(2, 1.0);
+  ASSERT_TRUE(world.ok);
+  auto set = std::make_unique<JointSet>();
+  const std::array<int, 2> hidden{0, 7};
+  ASSERT_EQ(testing::SampleCorridor(world, kProfile, 10, 40, 7, hidden, *set), Status::kOk);
+  int stays = 0;  // observed steps that stay put after Forward or Turn
+  for (std::int32_t k = 0; k < set->size(); ++k) {
+    const std::span<const Step> steps = set->Trajectory(k);
+    for (std::size_t t = 0; t + 1 < steps.size(); ++t) {
+      const bool moving = steps[t].action == 0 || steps[t].action == 1;
+      const bool wall = steps[t].action == 0 && (steps[t].state == 2 * (testing::kCells - 1) || steps[t].state == 1);
+      stays += steps[t].state_observed() && steps[t + 1].state == steps[t].state && moving && !wall ? 1 : 0;
+    }
+  }
+  ASSERT_GT(stays, 0);
+  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
+  for (int i = 0; i < 2; ++i) {
+    for (const int cell : hidden) {
+      mask[static_cast<std::size_t>(i * testing::kCorridorStates + 2 * cell)] = 1;
+      mask[static_cast<std::size_t>(i * testing::kCorridorStates + 2 * cell + 1)] = 1;
+    }
+  }
+  const Learned l = LearnJoint(world, *set, mask, JointSampler::kBlocked, {}, 2);
+  EXPECT_EQ(l.status, Status::kOk);
+}
+
 }  // namespace
 }  // namespace irl

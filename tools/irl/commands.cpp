@@ -969,6 +969,25 @@ void RunSampleJoint(const SampleOptions& options) {
 
 namespace {
 
+/// host::CheckDemonstrationsMatch for each agent's trajectories against that agent's MDP.
+void CheckEachAgent(const host::Demonstrations& demos, const std::string& name, std::span<const MdpView> mdps,
+                    std::span<const std::string> mdp_names) {
+  const TrajectoryStorage& set = *demos.trajectories;
+  for (std::size_t i = 0; i < mdps.size(); ++i) {
+    host::Demonstrations own;
+    own.trajectories = std::make_unique<host::HostTrajectories>(static_cast<std::size_t>(set.size()),
+                                                                static_cast<std::size_t>(set.total_steps()));
+    for (std::int32_t k = 0; k < set.size(); ++k) {
+      if (set.Agent(k) != static_cast<std::int32_t>(i)) continue;
+      Expect(own.trajectories->Begin(set.Agent(k)), "copying the demonstrations");
+      for (const Step& x : set.Trajectory(k)) Expect(own.trajectories->Append(x), "copying the demonstrations");
+      own.trajectory_ids.push_back(demos.trajectory_ids[static_cast<std::size_t>(k)]);
+      own.first_lines.push_back(demos.first_lines[static_cast<std::size_t>(k)]);
+    }
+    Check(host::CheckDemonstrationsMatch(own, name, mdps[i], mdp_names[i]));
+  }
+}
+
 /// irl learn --interaction with an mhdem learner: the file's equilibrium known; --hidden-states
 /// lists where a hidden agent can be.
 void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerEntry& learner,
@@ -988,7 +1007,8 @@ void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerE
   double block = rows;
   if (learner.sampler == JointSampler::kAgentsBlocked) block = std::pow(rows, static_cast<double>(width));
   if (learner.sampler == JointSampler::kMultiStepBlocked) block = rows * rows * rows;
-  capacity.block_candidates = static_cast<std::size_t>(std::min(block, 4.0e6));
+  capacity.block_candidates = std::max(static_cast<std::size_t>(std::min(block, 4.0e6)),
+                                       candidates_equilibria.size() / width);  // the equilibrium's draw
   HostArena memory(MultiHiddenDataEmWorkspace::Bytes(sizes, capacity));
   auto workspace = std::make_unique<MultiHiddenDataEmWorkspace>();
   Expect(workspace->Create(memory.arena(), sizes, capacity), "allocating the learner");
@@ -1006,7 +1026,9 @@ void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerE
     solver.hidden_candidates = candidates;
   }
   solver.executor = pool.executor();
-  solver.deadline = progress.Watch(options.max_seconds);
+  // The platform clock, not the progress reporter's: the agents' M-steps read the deadline on
+  // the pool's threads.
+  solver.deadline = options.max_seconds > 0.0 ? platform::DeadlineAfterSeconds(options.max_seconds) : Deadline{};
   std::size_t features = 0;
   for (const MdpView& m : mdps) features += static_cast<std::size_t>(m.num_features());
   std::vector<double> weights(features, 0.0);
@@ -1082,8 +1104,8 @@ void RunLearnJoint(const LearnOptions& options) {
   for (std::size_t i = 0; i < width; ++i) RequireDiscounted(mdps.views[i], mdps.names[i], "learn");
   AnnounceLargeFile(progress, options.demos);
   const host::Demonstrations demos = Take(host::ReadDemonstrationsFile(options.demos));
-  Check(host::CheckDemonstrationsMatch(demos, options.demos, mdps.views[0], mdps.names[0]));
   const std::unique_ptr<host::HostTrajectories> joint = Take(host::ArrangeJointTrajectories(demos, options.demos, n));
+  CheckEachAgent(demos, options.demos, mdps.views, mdps.names);
   if (joint->size() == 0) throw BadInput(options.demos + ": no trajectories to learn from");
   const InteractionModel model = file.model();
 
@@ -1157,8 +1179,10 @@ void RunLearnJoint(const LearnOptions& options) {
   solver.observed_states = observed;
   solver.executor = pool.executor();
   solver.seed = options.seed;
-  const Deadline deadline = progress.Watch(options.max_seconds);
-  solver.optimizer.deadline = deadline;
+  // The platform clock, not the progress reporter's: mirl-star's searches read the deadline on
+  // the pool's threads.
+  solver.optimizer.deadline =
+      options.max_seconds > 0.0 ? platform::DeadlineAfterSeconds(options.max_seconds) : Deadline{};
   std::size_t features = 0;
   for (const MdpView& m : mdps.views) features += static_cast<std::size_t>(m.num_features());
   std::vector<double> weights(features, 0.0);

@@ -26,12 +26,15 @@ namespace irl::host {
 namespace {
 
 using Json = nlohmann::json;
+using detail::At;
 using detail::DescribeJson;
 using detail::Fail;
 using detail::FormatNumber;
 using detail::JsonIndex;
 using detail::JsonInteger;
 using detail::JsonNumber;
+using detail::Require;
+using detail::RequireArray;
 
 constexpr std::string_view kFormat = "irl-interaction/1";
 constexpr std::array<std::string_view, 9> kKeys = {"format",     "agents",     "place",    "length",     "completion",
@@ -39,20 +42,7 @@ constexpr std::array<std::string_view, 9> kKeys = {"format",     "agents",     "
 /// Most strategies a file may have (the game is enumerated over strategies^agents profiles).
 constexpr std::size_t kMaxStrategies = 64;
 
-std::string At(std::string_view path, std::size_t index) {
-  return std::string(path) + "[" + std::to_string(index) + "]";
-}
 
-const Json& Require(const Json& root, std::string_view key, std::string_view name, std::string_view hint) {
-  const auto it = root.find(key);
-  if (it == root.end()) Fail(name, "", "missing required key \"" + std::string(key) + "\" (" + std::string(hint) + ")");
-  return *it;
-}
-
-const Json& RequireArray(const Json& value, std::string_view name, const std::string& path) {
-  if (!value.is_array()) Fail(name, path, "must be an array, found " + DescribeJson(value));
-  return value;
-}
 
 InteractionFile ParseOrThrow(std::string_view text, std::string_view name) {
   const Json root = detail::ParseJsonText(text, name);

@@ -83,4 +83,23 @@ double JsonNumber(const nlohmann::json& value, std::string_view name, const std:
 std::int32_t JsonIndex(const nlohmann::json& value, std::string_view name, const std::string& path,
                        std::string_view what, std::int64_t count, std::string_view plural);
 
+/// "path[index]", a JSON path in messages.
+inline std::string At(std::string_view path, std::size_t index) {
+  return std::string(path) + "[" + std::to_string(index) + "]";
+}
+
+/// The member `key` of `root`; a missing one fails naming the key and what it is for (`hint`).
+inline const nlohmann::json& Require(const nlohmann::json& root, std::string_view key, std::string_view name,
+                                     std::string_view hint) {
+  const auto it = root.find(key);
+  if (it == root.end()) Fail(name, "", "missing required key \"" + std::string(key) + "\" (" + std::string(hint) + ")");
+  return *it;
+}
+
+/// `value` if it is an array; otherwise fails at `path`.
+inline const nlohmann::json& RequireArray(const nlohmann::json& value, std::string_view name, const std::string& path) {
+  if (!value.is_array()) Fail(name, path, "must be an array, found " + DescribeJson(value));
+  return value;
+}
+
 }  // namespace irl::host::detail

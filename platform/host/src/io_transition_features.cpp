@@ -24,34 +24,23 @@ namespace irl::host {
 namespace {
 
 using Json = nlohmann::json;
+using detail::At;
 using detail::DescribeJson;
 using detail::Fail;
 using detail::FormatNumber;
 using detail::JsonIndex;
 using detail::JsonNumber;
+using detail::Require;
+using detail::RequireArray;
 
 constexpr std::string_view kFormat = "irl-transition-features/1";
 constexpr std::array<std::string_view, 6> kKeys = {"format", "intended", "uses", "features", "positions",
                                                    "nearby_radius"};
 
-std::string At(std::string_view path, std::size_t index) {
-  return std::string(path) + "[" + std::to_string(index) + "]";
-}
-
 std::string StateAction(std::int32_t s, std::int32_t a) {
   return "state " + std::to_string(s) + ", action " + std::to_string(a);
 }
 
-const Json& Require(const Json& root, std::string_view key, std::string_view name, std::string_view hint) {
-  const auto it = root.find(key);
-  if (it == root.end()) Fail(name, "", "missing required key \"" + std::string(key) + "\" (" + std::string(hint) + ")");
-  return *it;
-}
-
-const Json& RequireArray(const Json& value, std::string_view name, const std::string& path) {
-  if (!value.is_array()) Fail(name, path, "must be an array, found " + DescribeJson(value));
-  return value;
-}
 
 /// Reads the state and action of an `intended` or `uses` entry and checks that the MDP can take
 /// the action there and that no earlier entry named the same state-action.

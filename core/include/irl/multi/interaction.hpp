@@ -479,6 +479,13 @@ template <class Visit>
                                                       std::int32_t agent, std::int32_t actions, double discount,
                                                       std::span<std::uint8_t> flags, std::span<double> rho,
                                                       std::span<double> sigma) {
+  for (std::int32_t j = 0; j < set.size(); ++j) {
+    for (const Step& x : set.Trajectory(j)) {
+      if (x.state_observed() && (x.state < 0 || static_cast<std::size_t>(x.state) >= model.place.size())) {
+        return Status::kIndexOutOfRange;
+      }
+    }
+  }
   IRL_RETURN_IF_ERROR(MarkObservedInteractions(model, set, flags));
   const std::size_t states = rho.size();
   const auto width = static_cast<std::size_t>(actions);

@@ -88,6 +88,9 @@ struct MirlStarOptions {
   /// Optional N x S mask: 1 where agent I's states are observed. When empty, Obs_I(S) is the set
   /// of states where agent I was seen with its action.
   std::span<const std::uint8_t> observed_states{};
+  /// Runs the per-agent and per-equilibrium work; with kIgnore each agent's search reads
+  /// `optimizer.deadline` on its task, so a deadline given with a parallel executor must be safe
+  /// to read from several threads (the platform clock is).
   ParallelExecutor executor{};
 
   MirlStarOptions() {

@@ -137,7 +137,7 @@ struct MultiHiddenDataEmWorkspace {
   std::span<double> weights_before{};  ///< sum F
   std::span<Step> chain{};             ///< J * N * H: the current completion of each joint trajectory
   std::span<double> factor{};          ///< J * N * H: log factor of each agent's step
-  std::span<std::int8_t> status{};     ///< J * N * H: interaction step of each agent's step, -1 when not
+  std::span<std::int32_t> status{};    ///< J * N * H: interaction step of each agent's step, -1 when not
   std::span<JointState> entering{};    ///< J * (H + 1): the status entering each step
   std::span<double> log_weights{};     ///< block_candidates
   std::span<double> weights{};         ///< block_candidates (scratch of the draws)
@@ -163,7 +163,7 @@ struct MultiHiddenDataEmWorkspace {
     const std::size_t candidates = c.block_candidates > rows ? c.block_candidates : rows;
     const std::size_t j = c.joint_trajectories > 0 ? c.joint_trajectories : 1;
     return total + ArenaBytes<double>(features > 0 ? features : 1) + ArenaBytes<Step>(j * n * h) +
-           ArenaBytes<double>(j * n * h) + ArenaBytes<std::int8_t>(j * n * h) + ArenaBytes<JointState>(j * (h + 1)) +
+           ArenaBytes<double>(j * n * h) + ArenaBytes<std::int32_t>(j * n * h) + ArenaBytes<JointState>(j * (h + 1)) +
            2 * ArenaBytes<double>(candidates) + ArenaBytes<std::uint32_t>(candidates) + ArenaBytes<double>(h * rows) +
            ArenaBytes<Step>(h) + ArenaBytes<std::int32_t>(2 * n * h) + ArenaBytes<Status>(n) +
            ArenaBytes<double>(static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1)) +
@@ -188,7 +188,7 @@ struct MultiHiddenDataEmWorkspace {
     const std::size_t j = c.joint_trajectories > 0 ? c.joint_trajectories : 1;
     chain = arena.Allocate<Step>(j * n * h);
     factor = arena.Allocate<double>(j * n * h);
-    status = arena.Allocate<std::int8_t>(j * n * h);
+    status = arena.Allocate<std::int32_t>(j * n * h);
     entering = arena.Allocate<JointState>(j * (h + 1));
     log_weights = arena.Allocate<double>(candidates);
     weights = arena.Allocate<double>(candidates);
@@ -232,7 +232,7 @@ struct JointChain {
   }
   [[nodiscard]] Step& X(std::size_t i, std::size_t t) const { return w->chain[Cell(i, t)]; }
   [[nodiscard]] double& Factor(std::size_t i, std::size_t t) const { return w->factor[Cell(i, t)]; }
-  [[nodiscard]] std::int8_t& StatusAt(std::size_t i, std::size_t t) const { return w->status[Cell(i, t)]; }
+  [[nodiscard]] std::int32_t& StatusAt(std::size_t i, std::size_t t) const { return w->status[Cell(i, t)]; }
   [[nodiscard]] JointState& Entering(std::size_t t) const {
     return w->entering[slot * (static_cast<std::size_t>(w->capacity.horizon) + 1) + t];
   }
@@ -272,7 +272,7 @@ struct JointChain {
   /// t + 1) and returns the sum of the agents' step factors; writes each agent's factor and
   /// interaction step to `factors` / `steps` when given.
   double Step_(JointState& x, std::size_t t, std::span<const std::uint8_t> hidden_first, double* factors,
-               std::int8_t* steps) const {
+               std::int32_t* steps) const {
     for (std::size_t i = 0; i < width; ++i) {
       x.active[i] = t < lengths[i];
       if (x.active[i]) x.state[i] = X(i, t).state;
@@ -287,7 +287,7 @@ struct JointChain {
       const int k = x.interaction_step[i];
       const double f = StepFactor(i, t, k, hidden_first[i] != 0);
       if (factors != nullptr) factors[i] = f;
-      if (steps != nullptr) steps[i] = static_cast<std::int8_t>(k);
+      if (steps != nullptr) steps[i] = k;
       total += f;
       x.before[i] = x.state[i];
       if (k >= 0 && ++x.interaction_step[i] >= model->length) x.interaction_step[i] = -1;
@@ -313,7 +313,7 @@ struct JointChain {
     JointState x = Entering(from);
     double delta = 0.0;
     double factors[kMaxAgents];
-    std::int8_t steps[kMaxAgents];
+    std::int32_t steps[kMaxAgents];
     for (std::size_t t = from; t < horizon; ++t) {
       const double total = Step_(x, t, hidden_first, factors, steps);
       for (std::size_t i = 0; i < width; ++i) {
@@ -342,7 +342,7 @@ struct JointChain {
     Entering(0) = x;
     double total = 0.0;
     double factors[kMaxAgents];
-    std::int8_t steps[kMaxAgents];
+    std::int32_t steps[kMaxAgents];
     for (std::size_t t = 0; t < horizon; ++t) {
       total += Step_(x, t, hidden_first, factors, steps);
       for (std::size_t i = 0; i < width; ++i) {
@@ -368,8 +368,15 @@ inline bool Candidate(std::span<const std::uint8_t> candidates, std::size_t stat
   return Status::kOk;
 }
 
-/// An exact posterior draw of agent i's part under its own policy alone (interactions left
-/// out), by forward filtering and backward sampling, into the chain: the chain's start.
+/// Weight of staying put in the chain's start (DrawAgentStart): small, so that a start stays put
+/// where its MDP would not only when the observations call for it.
+inline constexpr double kStayWeight = 1e-6;
+/// Start draws per joint trajectory before the E-step gives up (kNumericalFailure).
+inline constexpr int kStartAttempts = 50;
+
+/// A posterior draw of agent i's part under its own policy alone (interactions left out, but a
+/// move allowed to fail with a small weight, as one may during an interaction), by forward
+/// filtering and backward sampling, into the chain: the chain's start.
 [[nodiscard]] inline Status DrawAgentStart(const JointChain& c, std::size_t i, std::span<const Step> part,
                                            std::span<const std::uint8_t> candidates, Rng& rng) {
   MultiHiddenDataEmWorkspace& w = *c.w;
@@ -401,6 +408,10 @@ inline bool Candidate(std::span<const std::uint8_t> candidates, std::size_t stat
         for (int k = 0; k < mdp.SuccessorCount(s, a); ++k) {
           message[static_cast<std::size_t>(mdp.Next(s, a, k))] += before[r] * mdp.Probability(s, a, k);
         }
+        // A move during an interaction may fail and leave the agent where it is; the start
+        // allows that with a small weight, so that it is taken only where the observations
+        // need it.
+        message[static_cast<std::size_t>(s)] += before[r] * kStayWeight;
       }
     }
     double total = 0.0;
@@ -418,8 +429,9 @@ inline bool Candidate(std::span<const std::uint8_t> candidates, std::size_t stat
     for (std::size_t r = 0; r < rows; ++r) {
       double v = alpha[r];
       if (v != 0.0 && t + 1 < length) {
-        v *= mdp.Transition(static_cast<std::int32_t>(r / actions), static_cast<std::int32_t>(r % actions),
-                            c.X(i, t + 1).state);
+        const auto s = static_cast<std::int32_t>(r / actions);
+        const std::int32_t next = c.X(i, t + 1).state;
+        v *= mdp.Transition(s, static_cast<std::int32_t>(r % actions), next) + (next == s ? kStayWeight : 0.0);
       }
       w.weights[r] = v;
     }
@@ -457,12 +469,14 @@ inline bool Candidate(std::span<const std::uint8_t> candidates, std::size_t stat
       std::size_t choices = 0;
       for (std::size_t s = 0; s < states; ++s) choices += Candidate(candidates, states, i, static_cast<std::int32_t>(s)) ? 1 : 0;
       if (choices == 0) return Status::kNumericalFailure;
+      if (total > w.log_weights.size() / choices) return Status::kCapacityExceeded;
       radix[vars] = choices;
       is_state[vars] = true;
       owner[vars++] = b;
       total *= choices;
     }
     if (actions_too && !y.action_observed()) {
+      if (total > w.log_weights.size() / actions) return Status::kCapacityExceeded;
       radix[vars] = actions;
       is_state[vars] = false;
       owner[vars++] = b;
@@ -728,10 +742,15 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
       JointChain c;
       make_chain(j, c);
       c.profile = chosen_profile;
-      for (std::size_t i = 0; i < n; ++i) {
-        IRL_RETURN_IF_ERROR(DrawAgentStart(c, i, parts[i], options.hidden_candidates, rng));
+      // A start that stays put where no interaction explains it has probability 0: draw again.
+      bool feasible = false;
+      for (int attempt = 0; attempt < kStartAttempts && !feasible; ++attempt) {
+        for (std::size_t i = 0; i < n; ++i) {
+          IRL_RETURN_IF_ERROR(DrawAgentStart(c, i, parts[i], options.hidden_candidates, rng));
+        }
+        feasible = c.Rebuild(first_view) > -kInfinity;
       }
-      if (!(c.Rebuild(first_view) > -kInfinity)) return Status::kNumericalFailure;
+      if (!feasible) return Status::kNumericalFailure;
     }
     std::size_t agents[kMaxAgents];
     std::size_t steps[kMaxAgents];
@@ -821,7 +840,9 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
 /// from zero weights, E-step and per-agent MaxEnt M-steps in turn until no weight moves more
 /// than weight_tolerance or max_iterations pass. `weights` holds every agent's weights, agent 0's
 /// first. With a deadline the run returns kOk and Termination::kDeadline with the weights of the
-/// last complete iteration. Fails with kInvalidOptions, kInvalidArgument (layout, sizes, the
+/// last complete iteration, or, if it passed inside the M-steps, each agent's M-step's best point
+/// so far. The deadline's clock is read from the M-step tasks, so with a parallel executor it
+/// must be safe to read from several threads (the platform clock is). Fails with kInvalidOptions, kInvalidArgument (layout, sizes, the
 /// equilibrium), kCapacityExceeded, kNumericalFailure (observations impossible under the model)
 /// or an M-step's status.
 [[nodiscard]] inline Status SolveMultiHiddenDataEm(const InteractionModel& model, std::span<const MdpView> mdps,
