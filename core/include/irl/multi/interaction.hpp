@@ -436,11 +436,10 @@ template <class Visit>
   for (auto& f : flags) f = 0;
   const std::int32_t joint = set.size() / n;
   std::size_t offset[kMaxAgents];
+  std::size_t base = 0;  // storage index of the joint trajectory's first step
   for (std::int32_t j = 0; j < joint; ++j) {
     std::size_t horizon = 0;
     JointState x;
-    std::size_t base = 0;
-    for (std::int32_t k = 0; k < j * n; ++k) base += set.Trajectory(k).size();
     for (int i = 0; i < n; ++i) {
       offset[i] = base;
       const std::size_t size = set.Trajectory(j * n + i).size();

@@ -315,7 +315,7 @@ struct JointChain {
     double factors[kMaxAgents];
     std::int32_t steps[kMaxAgents];
     for (std::size_t t = from; t < horizon; ++t) {
-      const double total = Step_(x, t, hidden_first, factors, steps);
+      Step_(x, t, hidden_first, factors, steps);
       for (std::size_t i = 0; i < width; ++i) {
         if (t >= lengths[i]) continue;
         delta += factors[i] - Factor(i, t);
@@ -324,7 +324,6 @@ struct JointChain {
           StatusAt(i, t) = steps[i];
         }
       }
-      (void)total;
       const bool settled = t >= at_least && SameStatus(x, Entering(t + 1));
       if (commit) Entering(t + 1) = x;
       if (settled) break;
@@ -359,6 +358,22 @@ struct JointChain {
 /// Whether state s may complete a hidden step of agent i.
 inline bool Candidate(std::span<const std::uint8_t> candidates, std::size_t states, std::size_t i, std::int32_t s) {
   return candidates.empty() || candidates[i * states + static_cast<std::size_t>(s)] != 0;
+}
+
+/// How many states may complete a hidden step of agent i.
+inline std::size_t CandidateCount(std::span<const std::uint8_t> candidates, std::size_t states, std::size_t i) {
+  std::size_t n = 0;
+  for (std::size_t s = 0; s < states; ++s) n += Candidate(candidates, states, i, static_cast<std::int32_t>(s)) ? 1 : 0;
+  return n;
+}
+
+/// The k-th (from 0) state that may complete a hidden step of agent i; k < CandidateCount. O(S).
+inline std::int32_t NthCandidate(std::span<const std::uint8_t> candidates, std::size_t states, std::size_t i,
+                                 std::size_t k) {
+  for (std::size_t s = 0; s < states; ++s) {
+    if (Candidate(candidates, states, i, static_cast<std::int32_t>(s)) && k-- == 0) return static_cast<std::int32_t>(s);
+  }
+  return kHidden;
 }
 
 /// Draws an index from log weights (the first n of w.log_weights) with the integer sampler.
@@ -466,8 +481,7 @@ inline constexpr int kStartAttempts = 50;
     first = t < first ? t : first;
     last = t > last ? t : last;
     if (states_too && !y.state_observed()) {
-      std::size_t choices = 0;
-      for (std::size_t s = 0; s < states; ++s) choices += Candidate(candidates, states, i, static_cast<std::int32_t>(s)) ? 1 : 0;
+      const std::size_t choices = CandidateCount(candidates, states, i);
       if (choices == 0) return Status::kNumericalFailure;
       if (total > w.log_weights.size() / choices) return Status::kCapacityExceeded;
       radix[vars] = choices;
@@ -501,15 +515,7 @@ inline constexpr int kStartAttempts = 50;
       const std::size_t b = owner[v];
       Step& x = c.X(agents[b], steps[b]);
       if (is_state[v]) {
-        // The value-th candidate state of the agent.
-        std::size_t pick = value;
-        for (std::size_t st = 0; st < states; ++st) {
-          if (!Candidate(candidates, states, agents[b], static_cast<std::int32_t>(st))) continue;
-          if (pick-- == 0) {
-            x.state = static_cast<std::int32_t>(st);
-            break;
-          }
-        }
+        x.state = NthCandidate(candidates, states, agents[b], value);
       } else {
         x.action = static_cast<std::int32_t>(value);
       }
@@ -620,6 +626,8 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
   };
   const std::span<const std::span<const Step>> part_view(parts, n);
   const std::span<const std::uint8_t> first_view(hidden_first, n);
+  std::size_t state_choices[kMaxAgents];  // candidate states of each agent's hidden steps
+  for (std::size_t i = 0; i < n; ++i) state_choices[i] = CandidateCount(options.hidden_candidates, states, i);
   auto add_log = [](double x, double y) {
     if (x == -kInfinity) return y;
     if (y == -kInfinity) return x;
@@ -659,13 +667,7 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
               if (!hidden) continue;
               w.hidden_nodes[vars++] = static_cast<std::int32_t>((i * static_cast<std::size_t>(w.capacity.horizon) + t) * 2 +
                                                                  static_cast<std::size_t>(kind));
-              std::size_t choices = static_cast<std::size_t>(mdps[i].num_actions());
-              if (kind == 0) {
-                choices = 0;
-                for (std::size_t st = 0; st < states; ++st) {
-                  choices += Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(st)) ? 1 : 0;
-                }
-              }
+              const std::size_t choices = kind == 0 ? state_choices[i] : static_cast<std::size_t>(mdps[i].num_actions());
               if (choices == 0) return Status::kNumericalFailure;
               const auto radix = static_cast<std::uint64_t>(choices);
               total = total > options.max_completions / radix ? options.max_completions + 1 : total * radix;
@@ -681,20 +683,8 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
             const std::size_t t = cell % static_cast<std::size_t>(w.capacity.horizon);
             Step& x = c.X(i, t);
             if (code % 2 == 0) {
-              // The (m mod choices)-th candidate state of agent i.
-              std::size_t choices = 0;
-              for (std::size_t st = 0; st < states; ++st) {
-                choices += Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(st)) ? 1 : 0;
-              }
-              std::size_t pick = static_cast<std::size_t>(m % choices);
-              m /= choices;
-              for (std::size_t st = 0; st < states; ++st) {
-                if (!Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(st))) continue;
-                if (pick-- == 0) {
-                  x.state = static_cast<std::int32_t>(st);
-                  break;
-                }
-              }
+              x.state = NthCandidate(options.hidden_candidates, states, i, static_cast<std::size_t>(m % state_choices[i]));
+              m /= state_choices[i];
             } else {
               const auto actions = static_cast<std::uint64_t>(mdps[i].num_actions());
               x.action = static_cast<std::int32_t>(m % actions);
