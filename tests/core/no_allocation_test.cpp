@@ -594,7 +594,8 @@ irl::FixedArena<irl::MirlStarWorkspace::Bytes(kCorridorPair, kMirlCapacity) +
 irl::testing::CorridorMdp g_corridor[2];
 irl::FixedTrajectories<2 * kJointTrajectories, kJointSteps> g_joint;
 irl::MirlStarWorkspace g_mirl;
-constexpr irl::MultiHiddenDataEmCapacity kMhdemCapacity{2, kJointLength, 48 * 48, 5, kJointTrajectories};
+constexpr irl::MultiHiddenDataEmCapacity kMhdemCapacity{2, kJointLength, 48 * 48, 5, kJointTrajectories,
+                                                        irl::JointChainCodes(2, irl::testing::kCorridorStates, 2)};
 irl::FixedArena<irl::MultiHiddenDataEmWorkspace::Bytes(kCorridorPair, kMhdemCapacity) + 16 * alignof(std::max_align_t)>
     g_mhdem_arena;
 irl::MultiHiddenDataEmWorkspace g_mhdem;
@@ -654,18 +655,19 @@ void RunMultiAgent() {
     for (double& x : theta) x = 0.0;
     Check(SolveMirlStar(model, mdps, g_joint, options, g_mirl, theta, nullptr) == Status::kOk, "SolveMirlStar");
   }
-  // Multi-agent Hidden Data EM with every sampler and the exact E-step, the end cells hidden.
+  // Multi-agent Hidden Data EM with every sampler and both exact E-steps, the end cells hidden.
   static const std::uint8_t hidden[kCorridorStates] = {1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1};
   static std::uint8_t candidates[2 * kCorridorStates];
   for (int i = 0; i < 2 * kCorridorStates; ++i) candidates[i] = hidden[i % kCorridorStates];
   Check(OccludeStates(hidden, g_joint) == Status::kOk, "OccludeStates (joint)");
   g_mhdem_arena.arena().Reset();
   Check(g_mhdem.Create(g_mhdem_arena.arena(), kCorridorPair, kMhdemCapacity) == Status::kOk, "MultiHiddenDataEmWorkspace");
-  for (int sampler = 0; sampler < 5; ++sampler) {
+  for (int sampler = 0; sampler < 6; ++sampler) {
     MultiHiddenDataEmOptions options;
     options.equilibrium = std::span<const std::int32_t>(profiles + 6, 2);
     options.hidden_candidates = candidates;
-    options.e_step = sampler == 4 ? JointEStep::kEnumeration : JointEStep::kGibbs;
+    options.e_step = sampler == 4 ? JointEStep::kEnumeration
+                                  : (sampler == 5 ? JointEStep::kForwardBackward : JointEStep::kGibbs);
     options.gibbs.sampler = static_cast<JointSampler>(sampler % 4);
     options.gibbs.samples = 3;
     options.gibbs.burn_in = 1;

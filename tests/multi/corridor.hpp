@@ -40,13 +40,21 @@ inline std::array<double, kCorridorFeatures> CorridorWeights() {
   return w;
 }
 
-/// Builds agent `agent`'s corridor MDP (its start differs), moves succeeding with `success`.
+/// Builds agent `agent`'s corridor MDP (its start differs), moves succeeding with `success`;
+/// state `terminal` (if not -1) is terminal, every action there counting as "the rest".
 /// Returns false on a failure.
-inline bool BuildCorridor(int agent, CorridorMdp& m, double success = kSuccess) {
+inline bool BuildCorridor(int agent, CorridorMdp& m, double success = kSuccess, int terminal = -1) {
   if (m.Reset(MdpSizes{kCorridorStates, 3, 2, kCorridorFeatures}, 0.95) != Status::kOk) return false;
   for (int c = 0; c < kCells; ++c) {
     for (int h = 0; h < 2; ++h) {
       const int s = 2 * c + h;
+      if (s == terminal) {
+        if (m.SetTerminal(s) != Status::kOk) return false;
+        for (int a = 0; a < 3; ++a) {
+          if (m.SetFeature(s, a, kCells + 1, 1.0) != Status::kOk) return false;
+        }
+        continue;
+      }
       const int ahead = h == 0 ? c + 1 : c - 1;
       const bool wall = ahead < 0 || ahead >= kCells;
       if (wall) {

@@ -52,6 +52,8 @@ std::vector<std::vector<double>> SoftPolicies(const CorridorWorld& world, double
 struct EStepResult {
   Status status = Status::kOk;
   std::vector<double> counts;  // both agents' feature counts, agent 0's first
+  std::vector<double> start;   // both agents' start distributions
+  std::vector<double> posterior;  // of the equilibrium (1 when it is given)
   MultiHiddenDataEmSummary summary;
 };
 
@@ -66,6 +68,7 @@ EStepResult RunEStep(const CorridorWorld& world, const JointSet& set, const std:
   c.block_candidates = 48 * 48 * 48;
   c.joint_trajectories = static_cast<std::size_t>(set.size()) / 2;
   c.equilibria = 5;
+  c.joint_codes = JointChainCodes(2, testing::kCorridorStates, world.model().length);
   testing::ArenaBuffer buffer(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
   auto w = std::make_unique<MultiHiddenDataEmWorkspace>();
   r.status = w->Create(buffer.arena, sizes, c);
@@ -73,7 +76,12 @@ EStepResult RunEStep(const CorridorWorld& world, const JointSet& set, const std:
   options.equilibrium = kProfile;
   const std::array<std::span<const double>, 2> pi{policies[0], policies[1]};
   r.status = detail::JointExpectation(world.model(), world.mdps, set, pi, options, options.m_step, 0, *w, r.summary);
-  for (int i = 0; i < 2; ++i) r.counts.insert(r.counts.end(), w->stats[i].feature_counts.begin(), w->stats[i].feature_counts.end());
+  for (int i = 0; i < 2; ++i) {
+    r.counts.insert(r.counts.end(), w->stats[i].feature_counts.begin(), w->stats[i].feature_counts.end());
+    r.start.insert(r.start.end(), w->stats[i].start.begin(), w->stats[i].start.end());
+  }
+  const std::size_t e = options.equilibria.empty() ? 1 : options.equilibria.size() / 2;
+  r.posterior.assign(w->posterior.begin(), w->posterior.begin() + static_cast<std::ptrdiff_t>(e));
   return r;
 }
 
@@ -331,6 +339,20 @@ TEST(MultiAgentEStep, TheSampledEquilibriumPosteriorIsTheExactOne) {
   ASSERT_EQ(detail::JointExpectation(world.model(), world.mdps, *set, pi, options, options.m_step, 0, *w, summary),
             Status::kOk);
   const std::vector<double> exact(w->posterior.begin(), w->posterior.begin() + 5);
+  options.e_step = JointEStep::kForwardBackward;
+  EXPECT_EQ(detail::JointExpectation(world.model(), world.mdps, *set, pi, options, options.m_step, 0, *w, summary),
+            Status::kCapacityExceeded);  // no codes in the capacity
+  {
+    MultiHiddenDataEmCapacity with = c;
+    with.joint_codes = JointChainCodes(2, testing::kCorridorStates, world.model().length);
+    testing::ArenaBuffer room(MultiHiddenDataEmWorkspace::Bytes(sizes, with));
+    auto fb = std::make_unique<MultiHiddenDataEmWorkspace>();
+    ASSERT_EQ(fb->Create(room.arena, sizes, with), Status::kOk);
+    ASSERT_EQ(detail::JointExpectation(world.model(), world.mdps, *set, pi, options, options.m_step, 0, *fb, summary),
+              Status::kOk);
+    const std::vector<double> smoothed(fb->posterior.begin(), fb->posterior.begin() + 5);
+    EXPECT_LT(MaxDifference(exact, smoothed), 1e-12);
+  }
   options.e_step = JointEStep::kGibbs;
   options.gibbs.samples = 3000;
   ASSERT_EQ(detail::JointExpectation(world.model(), world.mdps, *set, pi, options, options.m_step, 0, *w, summary),
@@ -373,6 +395,234 @@ TEST(MultiAgentEStep, StartsWhereAFailedInteractionMoveLeftAnAgentInPlace) {
   }
   const Learned l = LearnJoint(world, *set, mask, JointSampler::kBlocked, {}, 2);
   EXPECT_EQ(l.status, Status::kOk);
+}
+
+
+/// Counts, start distributions, log-likelihood and equilibrium posterior of two E-steps, to
+/// rounding.
+void ExpectSamePosterior(const EStepResult& a, const EStepResult& b, const char* what) {
+  ASSERT_EQ(a.status, Status::kOk) << what;
+  ASSERT_EQ(b.status, Status::kOk) << what;
+  const double counts = MaxDifference(a.counts, b.counts);
+  const double start = MaxDifference(a.start, b.start);
+  const double posterior = MaxDifference(a.posterior, b.posterior);
+  const double likelihood = std::abs(a.summary.log_likelihood - b.summary.log_likelihood);
+  std::printf("%s: log Pr(Y) %.10f against %.10f; largest differences: counts %.2e, start %.2e, posterior %.2e\n", what,
+              a.summary.log_likelihood, b.summary.log_likelihood, counts, start, posterior);
+  EXPECT_LT(counts, 1e-9) << what;
+  EXPECT_LT(start, 1e-9) << what;
+  EXPECT_LT(posterior, 1e-9) << what;
+  EXPECT_LT(likelihood, 1e-9 * (1.0 + std::abs(b.summary.log_likelihood))) << what;
+}
+
+TEST(MultiAgentEStep, ForwardBackwardIsTheEnumerationsPosterior) {
+  // Eqs. 6.12 and 6.13 against the completions listed one by one, on logs shaped like a user's:
+  // soft experts, an interaction while hidden, a log that starts mid-way (hidden first state),
+  // parts of unequal length, episodes that end in a terminal state, the equilibrium given or
+  // learned among the five.
+  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
+  for (int i = 0; i < 2; ++i) {
+    for (int st = 6; st < 10; ++st) mask[static_cast<std::size_t>(i * testing::kCorridorStates + st)] = 1;
+  }
+  const std::array<int, 2> hidden{3, 4};
+  for (const int terminal : {-1, 7}) {
+    CorridorWorld world(2, testing::kSuccess, terminal);
+    ASSERT_TRUE(world.ok);
+    // The terminal state pays little, so experts of the full reward would avoid it: with it,
+    // experts closer to random walkers.
+    const auto policies = SoftPolicies(world, terminal < 0 ? 0.3 : 0.05);
+    ASSERT_EQ(policies.size(), 2u);
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_EQ(PrepareSampling(world.mdps[static_cast<std::size_t>(i)], policies[static_cast<std::size_t>(i)], {},
+                                world.samplers[static_cast<std::size_t>(i)]),
+                Status::kOk);
+    }
+    // The first seed whose two 12-step joint trajectories have 2 or 3 and 2 to 4 hidden
+    // agent-steps (the first gets one more below),
+    // an interaction at a hidden step, and (with the terminal state) an episode that ended.
+    auto set = std::make_unique<JointSet>();
+    std::uint64_t seed = 0;
+    for (bool found = false; !found;) {
+      ASSERT_LT(++seed, 5000u);
+      auto complete = std::make_unique<JointSet>();
+      ASSERT_EQ(testing::SampleCorridor(world, kProfile, 2, 12, seed, {}, *complete), Status::kOk);
+      std::vector<std::uint8_t> flags(static_cast<std::size_t>(complete->total_steps()), 0);
+      ASSERT_EQ(MarkObservedInteractions(world.model(), *complete, flags), Status::kOk);
+      ASSERT_EQ(testing::SampleCorridor(world, kProfile, 2, 12, seed, hidden, *set), Status::kOk);
+      bool hidden_meeting = false, ended = terminal < 0;
+      bool sizes_ok = true;
+      std::size_t k = 0;
+      for (std::int32_t j = 0; j < 2 && sizes_ok; ++j) {
+        int count = 0;
+        for (std::int32_t i = 0; i < 2; ++i) {
+          const std::span<const Step> part = set->Trajectory(2 * j + i);
+          ended = ended || part.size() < 12;
+          for (const Step& x : part) {
+            count += x.state_observed() ? 0 : 1;
+            hidden_meeting = hidden_meeting || (!x.state_observed() && flags[k] != 0);
+            ++k;
+          }
+        }
+        sizes_ok = count >= 2 && count <= (j == 0 ? 3 : 4);
+      }
+      found = sizes_ok && hidden_meeting && ended;
+    }
+    // A log that starts mid-way: agent 0's first state hidden in the first joint trajectory;
+    // agent 1's part of the second cut short by three steps; one observed state's action hidden.
+    auto user = std::make_unique<JointSet>();
+    for (std::int32_t k = 0; k < set->size(); ++k) {
+      ASSERT_EQ(user->Begin(set->Agent(k)), Status::kOk);
+      std::span<const Step> part = set->Trajectory(k);
+      if (k == 3 && part.size() > 4) part = part.first(part.size() - 3);
+      for (std::size_t t = 0; t < part.size(); ++t) {
+        Step x = part[t];
+        if (k == 0 && t == 0) x = Step{kHidden, kHidden};
+        if (k == 2 && t == 1) x.action = kHidden;
+        ASSERT_EQ(user->Append(x), Status::kOk);
+      }
+    }
+    MultiHiddenDataEmOptions options;
+    options.hidden_candidates = mask;
+    // Agent 0's hidden first state may be any state its start distribution allows.
+    std::vector<std::uint8_t> first_mask = mask;
+    for (std::size_t st = 0; st < static_cast<std::size_t>(testing::kCorridorStates); ++st) {
+      first_mask[st] = first_mask[st] != 0 || world.mdps[0].initial[st] > 0.0 ? 1 : 0;
+    }
+    options.hidden_candidates = first_mask;
+    for (const bool learned : {false, true}) {
+      options.equilibria = learned ? std::span<const std::int32_t>(kEquilibria) : std::span<const std::int32_t>();
+      options.e_step = JointEStep::kEnumeration;
+      const EStepResult listed = RunEStep(world, *user, policies, options);
+      options.e_step = JointEStep::kForwardBackward;
+      const EStepResult smoothed = RunEStep(world, *user, policies, options);
+      char what[96];
+      std::snprintf(what, sizeof what, "seed %d, %s, equilibrium %s", static_cast<int>(seed),
+                    terminal < 0 ? "no terminal state" : "terminal state 7", learned ? "learned" : "given");
+      ExpectSamePosterior(smoothed, listed, what);
+    }
+  }
+}
+
+TEST(MultiAgentEStep, ForwardBackwardRefusesWithoutRoomAndOnImpossibleLogs) {
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  const auto policies = SoftPolicies(world, 0.3);
+  auto set = std::make_unique<JointSet>();
+  ASSERT_EQ(testing::SampleCorridor(world, kProfile, 1, 8, 3, std::array<int, 1>{4}, *set), Status::kOk);
+  const MdpSizes z = world.mdps[0].sizes;
+  const std::array<MdpSizes, 2> sizes{z, z};
+  MultiHiddenDataEmCapacity c;
+  c.agents = 2;
+  c.horizon = 8;
+  testing::ArenaBuffer buffer(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
+  auto w = std::make_unique<MultiHiddenDataEmWorkspace>();
+  ASSERT_EQ(w->Create(buffer.arena, sizes, c), Status::kOk);
+  MultiHiddenDataEmOptions options;
+  options.equilibrium = kProfile;
+  options.e_step = JointEStep::kForwardBackward;
+  const std::array<std::span<const double>, 2> pi{policies[0], policies[1]};
+  MultiHiddenDataEmSummary summary;
+  // No codes in the capacity: the workspace has no room for the messages.
+  EXPECT_EQ(detail::JointExpectation(world.model(), world.mdps, *set, pi, options, options.m_step, 0, *w, summary),
+            Status::kCapacityExceeded);
+  // A jump of two cells in one step cannot happen under T.
+  auto jump = std::make_unique<JointSet>();
+  for (std::int32_t k = 0; k < 2; ++k) {
+    ASSERT_EQ(jump->Begin(k), Status::kOk);
+    ASSERT_EQ(jump->Append(Step{k == 0 ? 2 : 12, 0}), Status::kOk);
+    ASSERT_EQ(jump->Append(Step{k == 0 ? 6 : 12, 0}), Status::kOk);
+  }
+  c.joint_codes = JointChainCodes(2, testing::kCorridorStates, world.model().length);
+  testing::ArenaBuffer room(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
+  ASSERT_EQ(w->Create(room.arena, sizes, c), Status::kOk);
+  EXPECT_EQ(detail::JointExpectation(world.model(), world.mdps, *jump, pi, options, options.m_step, 0, *w, summary),
+            Status::kNumericalFailure);
+  // Too few codes for the model.
+  c.joint_codes -= 1;
+  testing::ArenaBuffer small(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
+  ASSERT_EQ(w->Create(small.arena, sizes, c), Status::kOk);
+  EXPECT_EQ(detail::JointExpectation(world.model(), world.mdps, *set, pi, options, options.m_step, 0, *w, summary),
+            Status::kCapacityExceeded);
+  EXPECT_EQ(JointChainCodes(2, 16, 2), std::size_t{16 * 16 * 3 * 3 * 2});
+  EXPECT_EQ(JointChainCodes(3, 16, 2), std::size_t{16 * 16 * 16 * 27 * 8});
+  EXPECT_EQ(JointChainCodes(8, 1 << 20, 3), 0u);  // beyond the limit
+  EXPECT_EQ(JointChainCodes(1, 16, 2), 0u);
+}
+
+TEST(MultiAgentEStep, OnLongLogsWholePartProposalsReachTheExactCountsWhereBlockedGibbsStalls) {
+  // Logs far beyond enumeration: three joint trajectories of 40 steps, cells 3 to 5 hidden (101
+  // hidden agent-steps); the exact counts from the forward-backward. A chain that redraws one
+  // agent-step at a time mixes slowly here, since a hidden stretch is pinned by its observed
+  // ends and its neighbours; one whole-part Metropolis-Hastings proposal per agent and sweep
+  // (agent_proposals) moves it. Where the agents interact while hidden the proposals, drawn
+  // without the interaction, are mostly refused, so the test asserts on the joint trajectory
+  // without such a step and prints the others.
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  const auto policies = SoftPolicies(world, 0.3);
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(PrepareSampling(world.mdps[static_cast<std::size_t>(i)], policies[static_cast<std::size_t>(i)], {},
+                              world.samplers[static_cast<std::size_t>(i)]),
+              Status::kOk);
+  }
+  auto complete = std::make_unique<JointSet>();
+  auto set = std::make_unique<JointSet>();
+  const std::array<int, 3> hidden{3, 4, 5};
+  ASSERT_EQ(testing::SampleCorridor(world, kProfile, 3, 40, 11, {}, *complete), Status::kOk);
+  ASSERT_EQ(testing::SampleCorridor(world, kProfile, 3, 40, 11, hidden, *set), Status::kOk);
+  std::vector<std::uint8_t> flags(static_cast<std::size_t>(complete->total_steps()), 0);
+  ASSERT_EQ(MarkObservedInteractions(world.model(), *complete, flags), Status::kOk);
+  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
+  for (int i = 0; i < 2; ++i) {
+    for (int st = 6; st < 12; ++st) mask[static_cast<std::size_t>(i * testing::kCorridorStates + st)] = 1;
+  }
+  int total_hidden = 0;
+  int calm = -1;  // a joint trajectory with no interaction at a hidden step
+  std::size_t k = 0;
+  for (int j = 0; j < 3; ++j) {
+    // Each joint trajectory alone.
+    auto one = std::make_unique<JointSet>();
+    int hidden_steps = 0;
+    bool hidden_interaction = false;
+    for (std::int32_t i = 0; i < 2; ++i) {
+      ASSERT_EQ(one->Begin(i), Status::kOk);
+      for (const Step& x : set->Trajectory(2 * j + i)) {
+        ASSERT_EQ(one->Append(x), Status::kOk);
+        hidden_steps += x.state_observed() ? 0 : 1;
+        hidden_interaction = hidden_interaction || (!x.state_observed() && flags[k] != 0);
+        ++k;
+      }
+    }
+    total_hidden += hidden_steps;
+    MultiHiddenDataEmOptions options;
+    options.hidden_candidates = mask;
+    options.e_step = JointEStep::kForwardBackward;
+    const EStepResult exact = RunEStep(world, *one, policies, options);
+    ASSERT_EQ(exact.status, Status::kOk);
+    options.e_step = JointEStep::kGibbs;
+    options.gibbs.samples = 600;
+    options.gibbs.chains = 2;
+    options.gibbs.sampler = JointSampler::kBlocked;
+    const EStepResult blocked = RunEStep(world, *one, policies, options);
+    options.gibbs.agent_proposals = 1;
+    const EStepResult proposed = RunEStep(world, *one, policies, options);
+    ASSERT_EQ(blocked.status, Status::kOk);
+    ASSERT_EQ(proposed.status, Status::kOk);
+    const double blocked_error = MaxDifference(blocked.counts, exact.counts);
+    const double proposed_error = MaxDifference(proposed.counts, exact.counts);
+    std::printf("joint trajectory %d: %d hidden agent-steps, %s; max difference to the exact counts: blocked Gibbs "
+                "%.4f, with whole-part proposals %.4f (%lld of %lld accepted)\n",
+                j, hidden_steps, hidden_interaction ? "an interaction while hidden" : "no interaction while hidden",
+                blocked_error, proposed_error, static_cast<long long>(proposed.summary.accepted),
+                static_cast<long long>(proposed.summary.proposals));
+    if (hidden_interaction || calm >= 0) continue;
+    calm = j;
+    EXPECT_EQ(proposed.summary.accepted, proposed.summary.proposals);  // nothing for the interaction to refuse
+    EXPECT_LT(proposed_error, 0.05);
+    EXPECT_GT(blocked_error, 5.0 * proposed_error);
+  }
+  EXPECT_EQ(total_hidden, 101);
+  EXPECT_GE(calm, 0) << "no joint trajectory without an interaction at a hidden step";
 }
 
 }  // namespace

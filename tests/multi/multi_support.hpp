@@ -30,11 +30,11 @@ struct CorridorWorld {
   std::vector<SamplingWorkspace> samplers;
   bool ok = true;
 
-  explicit CorridorWorld(int n = 2, double success = kSuccess) : agents(n) {
+  explicit CorridorWorld(int n = 2, double success = kSuccess, int terminal = -1) : agents(n) {
     const auto w = CorridorWeights();
     for (int i = 0; i < n; ++i) {
       storage.push_back(std::make_unique<CorridorMdp>());
-      ok = ok && BuildCorridor(i % 2, *storage.back(), success);
+      ok = ok && BuildCorridor(i % 2, *storage.back(), success, terminal);
       mdps.push_back(storage.back()->view());
     }
     samplers.resize(static_cast<std::size_t>(n));

@@ -1009,6 +1009,22 @@ void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerE
   if (learner.sampler == JointSampler::kMultiStepBlocked) block = rows * rows * rows;
   capacity.block_candidates = std::max(static_cast<std::size_t>(std::min(block, 4.0e6)),
                                        candidates_equilibria.size() / width);  // the equilibrium's draw
+  if (learner.e_step == JointEStep::kForwardBackward) {
+    // The forward messages of the longest joint trajectory: (H + 1) x codes doubles.
+    constexpr double kMessageLimit = 1024.0 * 1024.0 * 1024.0;  // bytes
+    const std::size_t codes = JointChainCodes(file.agents, sizes[0].states, file.length);
+    const double bytes = static_cast<double>(codes) * 8.0 * (static_cast<double>(capacity.horizon) + 1.0);
+    if (codes == 0 || bytes > kMessageLimit) {
+      throw BadInput(options.algorithm + ": the joint chain of " + std::to_string(file.agents) + " agents on " +
+                    std::to_string(sizes[0].states) + " states with interactions of " + std::to_string(file.length) +
+                    " steps has " + (codes == 0 ? std::string("too many") : std::to_string(codes)) +
+                    " codes per step, " + (codes == 0 ? std::string("far more than") : std::to_string(std::llround(bytes / 1048576.0)) + " MiB of") +
+                    " forward messages for " + std::to_string(capacity.horizon) +
+                    " steps (at most 1024 MiB); it is the exact reference for small problems: use mhdem-blocked or "
+                    "mhdem-blocked-3");
+    }
+    capacity.joint_codes = codes;
+  }
   HostArena memory(MultiHiddenDataEmWorkspace::Bytes(sizes, capacity));
   auto workspace = std::make_unique<MultiHiddenDataEmWorkspace>();
   Expect(workspace->Create(memory.arena(), sizes, capacity), "allocating the learner");
@@ -1016,6 +1032,7 @@ void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerE
   MultiHiddenDataEmOptions solver;
   solver.e_step = learner.e_step;
   solver.gibbs.sampler = learner.sampler;
+  solver.gibbs.agent_proposals = learner.agent_proposals;
   solver.gibbs.seed = options.seed;
   solver.equilibrium = file.equilibrium;
   solver.equilibria = candidates_equilibria;
@@ -1067,7 +1084,11 @@ void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerE
   }
   text += ", \"termination\": \"" +
           std::string(TerminationName(summary.termination)) + "\", \"iterations\": " +
-          std::to_string(summary.iterations) + ", \"draws\": " + std::to_string(summary.draws) + ", \"seed\": " +
+          std::to_string(summary.iterations) + ", \"draws\": " + std::to_string(summary.draws) +
+          (summary.proposals > 0 ? ", \"proposals\": " + std::to_string(summary.proposals) + ", \"accepted\": " +
+                                       std::to_string(summary.accepted)
+                                 : std::string()) +
+          ", \"seed\": " +
           std::to_string(options.seed) + ", \"seconds\": " + Number(std::round(seconds * 1000.0) / 1000.0) +
           ", \"version\": \"" + kVersion + "\"}\n";
   Emit(text, options.out);

@@ -23,6 +23,7 @@
 #include "irl/mdp/trajectory.hpp"
 #include "irl/metrics/metrics.hpp"
 #include "irl/multi/interaction.hpp"
+#include "irl/multi/joint_forward_backward.hpp"
 #include "irl/multi/mirl_star.hpp"
 #include "irl/multi/multi_hidden_data_em.hpp"
 #include "irl/solvers/policy_evaluation.hpp"

@@ -25,7 +25,11 @@
 ///
 /// E-steps (`JointEStep`):
 ///  - kEnumeration: every completion of every joint trajectory weighed by Pr(X); exact, and
-///    exponential in the hidden nodes: the reference for small problems.
+///    exponential in the hidden nodes: the reference for tiny problems.
+///  - kForwardBackward: the multi-agent forward-backward of Eqs. 6.12 and 6.13
+///    (irl/multi/joint_forward_backward.hpp); exact, linear in the trajectory's length and
+///    exponential in the agents (S^N (length + 1)^N 2^(N (N - 1) / 2) codes per step, sized by
+///    MultiHiddenDataEmCapacity::joint_codes): the reference for small problems.
 ///  - kGibbs: a Markov chain over the completions (Monte-Carlo EM), started from each agent's
 ///    exact posterior draw under its own policy alone (forward filtering, backward sampling,
 ///    interactions left out), with the samplers of section 6.3 (`JointSampler`):
@@ -61,12 +65,13 @@
 #include "irl/mdp/mdp.hpp"
 #include "irl/mdp/trajectory.hpp"
 #include "irl/multi/interaction.hpp"
+#include "irl/multi/joint_forward_backward.hpp"
 #include "irl/multi/mirl_star.hpp"
 #include "irl/solvers/soft_value_iteration.hpp"
 
 namespace irl {
 
-enum class JointEStep : std::uint8_t { kEnumeration, kGibbs };
+enum class JointEStep : std::uint8_t { kEnumeration, kForwardBackward, kGibbs };
 enum class JointSampler : std::uint8_t { kGibbs, kBlocked, kAgentsBlocked, kMultiStepBlocked };
 
 struct JointGibbsOptions {
@@ -78,9 +83,15 @@ struct JointGibbsOptions {
   std::uint64_t seed = 1;
   /// false keeps every chain at its start: a diagnostic that shows what the moves contribute.
   bool move = true;
+  /// Beyond the dissertation: after each sweep's blocks, this many independence
+  /// Metropolis-Hastings moves per agent, each proposing the agent's whole part afresh from its
+  /// posterior under its own policy alone (the chain's start distribution) and accepting it with
+  /// the joint model's ratio. 0 (the default) leaves the samplers as section 6.3 has them.
+  int agent_proposals = 0;
   [[nodiscard]] Status Validate() const {
-    return (block_length >= 1 && burn_in >= 0 && samples >= 1 && chains >= 1) ? Status::kOk
-                                                                               : Status::kInvalidOptions;
+    return (block_length >= 1 && burn_in >= 0 && samples >= 1 && chains >= 1 && agent_proposals >= 0)
+               ? Status::kOk
+               : Status::kInvalidOptions;
   }
 };
 
@@ -118,8 +129,10 @@ struct MultiHiddenDataEmOptions {
 struct MultiHiddenDataEmSummary {
   int iterations = 0;
   Termination termination = Termination::kIterationLimit;
-  double log_likelihood = 0.0;  ///< kEnumeration: log Pr(Y) at the last E-step
+  double log_likelihood = 0.0;  ///< kEnumeration, kForwardBackward: log Pr(Y) at the last E-step
   std::int64_t draws = 0;       ///< kGibbs: blocks drawn in all E-steps
+  std::int64_t proposals = 0;   ///< kGibbs with agent_proposals: whole-part moves proposed
+  std::int64_t accepted = 0;    ///< ... and accepted
   std::int32_t equilibrium = -1;  ///< with `equilibria`: the index of the largest posterior
 };
 
@@ -129,6 +142,8 @@ struct MultiHiddenDataEmCapacity {
   std::size_t block_candidates = 0;  ///< largest candidate set of a draw (e.g. (S A)^N for kAgentsBlocked)
   std::int32_t equilibria = 1;       ///< candidate equilibria when the equilibrium is learned
   std::size_t joint_trajectories = 1;  ///< joint trajectories whose chains are kept at once (all of the set)
+  /// kForwardBackward: codes of the joint chain per step (JointChainCodes); 0 leaves it out.
+  std::size_t joint_codes = 0;
 };
 
 struct MultiHiddenDataEmWorkspace {
@@ -143,11 +158,12 @@ struct MultiHiddenDataEmWorkspace {
   std::span<double> weights{};         ///< block_candidates (scratch of the draws)
   std::span<std::uint32_t> thresholds{};  ///< block_candidates
   std::span<double> alpha{};           ///< block_length-or-H * S * A (FFBS)
-  std::span<Step> proposal{};          ///< H (kMultiStepBlocked)
+  std::span<Step> proposal{};          ///< H: an agent's part before a whole-part proposal
   std::span<std::int32_t> hidden_nodes{};  ///< 2 N H (kEnumeration)
   std::span<Status> task_status{};     ///< N
   std::span<double> posterior{};       ///< E: Pr(e | Y) at the last E-step (the equilibrium learned)
   std::span<double> equilibrium_log{};  ///< J * E: log Pr(Y_j | e) (scratch)
+  JointForwardBackwardWorkspace forward_backward{};  ///< kForwardBackward, when capacity.joint_codes > 0
   MultiHiddenDataEmCapacity capacity{};
 
   [[nodiscard]] static constexpr std::size_t Bytes(std::span<const MdpSizes> sizes, const MultiHiddenDataEmCapacity& c) {
@@ -167,7 +183,10 @@ struct MultiHiddenDataEmWorkspace {
            2 * ArenaBytes<double>(candidates) + ArenaBytes<std::uint32_t>(candidates) + ArenaBytes<double>(h * rows) +
            ArenaBytes<Step>(h) + ArenaBytes<std::int32_t>(2 * n * h) + ArenaBytes<Status>(n) +
            ArenaBytes<double>(static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1)) +
-           ArenaBytes<double>(j * static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1));
+           ArenaBytes<double>(j * static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1)) +
+           (c.joint_codes > 0 && !sizes.empty()
+                ? JointForwardBackwardWorkspace::Bytes(c.agents, sizes[0].states, sizes[0].actions, c.joint_codes, c.horizon)
+                : 0);
   }
   [[nodiscard]] Status Create(Arena& arena, std::span<const MdpSizes> sizes, const MultiHiddenDataEmCapacity& c) {
     if (c.agents < 2 || c.agents > kMaxAgents || sizes.size() != static_cast<std::size_t>(c.agents) || c.horizon < 1) {
@@ -199,6 +218,9 @@ struct MultiHiddenDataEmWorkspace {
     task_status = arena.Allocate<Status>(n);
     posterior = arena.Allocate<double>(static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1));
     equilibrium_log = arena.Allocate<double>(j * static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1));
+    if (c.joint_codes > 0) {
+      IRL_RETURN_IF_ERROR(forward_backward.Create(arena, c.agents, sizes[0].states, sizes[0].actions, c.joint_codes, c.horizon));
+    }
     capacity = c;
     return arena.failed() ? Status::kCapacityExceeded : Status::kOk;
   }
@@ -457,6 +479,56 @@ inline constexpr int kStartAttempts = 50;
   return Status::kOk;
 }
 
+/// log of agent i's part in the chain under DrawAgentStart's model, up to its normaliser: the
+/// start term of a hidden first state, pi(a | s) + floor, and T + kStayWeight for staying put.
+inline double StartLogWeight(const JointChain& c, std::size_t i, std::span<const Step> part) {
+  const MdpView& mdp = c.mdps[i];
+  double lp = 0.0;
+  for (std::size_t t = 0; t < c.lengths[i]; ++t) {
+    const Step x = c.X(i, t);
+    if (t == 0 && !part[0].state_observed()) lp += Log(mdp.initial[static_cast<std::size_t>(x.state)]);
+    lp += Log(c.policies[i][mdp.Row(x.state, x.action)] + c.floor);
+    if (t + 1 < c.lengths[i]) {
+      const std::int32_t next = c.X(i, t + 1).state;
+      lp += Log(mdp.Transition(x.state, x.action, next) + (next == x.state ? kStayWeight : 0.0));
+    }
+  }
+  return lp;
+}
+
+/// An independence Metropolis-Hastings move (JointGibbsOptions::agent_proposals): agent i's
+/// whole part is drawn afresh by DrawAgentStart and kept with probability
+/// min(1, Pr(X') q(X) / (Pr(X) q(X'))), Pr the joint model, q the start's; otherwise the part
+/// is put back. *accepted says which.
+[[nodiscard]] inline Status ProposeAgentPart(const JointChain& c, std::size_t i, std::span<const Step> part,
+                                             std::span<const std::uint8_t> candidates,
+                                             std::span<const std::uint8_t> hidden_first, Rng& rng, bool* accepted) {
+  MultiHiddenDataEmWorkspace& w = *c.w;
+  const std::size_t length = c.lengths[i];
+  for (std::size_t t = 0; t < length; ++t) w.proposal[t] = c.X(i, t);
+  const double old_joint = c.Rebuild(hidden_first);
+  const double old_start = StartLogWeight(c, i, part);
+  IRL_RETURN_IF_ERROR(DrawAgentStart(c, i, part, candidates, rng));
+  const double new_joint = c.Rebuild(hidden_first);
+  const double new_start = StartLogWeight(c, i, part);
+  const std::uint32_t u = rng.NextU32() >> 1;  // drawn every time, so the stream does not depend on the ratio
+  bool keep = false;
+  if (new_joint > -kInfinity) {
+    if (old_joint == -kInfinity) {
+      keep = true;
+    } else {
+      const double log_ratio = (new_joint - old_joint) - (new_start - old_start);
+      keep = log_ratio >= 0.0 || u < BernoulliThreshold(Exp(log_ratio));
+    }
+  }
+  if (!keep) {
+    for (std::size_t t = 0; t < length; ++t) c.X(i, t) = w.proposal[t];
+    c.Rebuild(hidden_first);
+  }
+  *accepted = keep;
+  return Status::kOk;
+}
+
 /// One block: the hidden variables among `count` (agent, step) pairs drawn jointly from their
 /// conditional given the rest of the chain. Candidates are enumerated in mixed radix; each is
 /// weighed by replaying the interaction rule from the step before the block.
@@ -634,6 +706,93 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
     return x > y ? x + Log(1.0 + Exp(y - x)) : y + Log(1.0 + Exp(x - y));
   };
 
+  if (options.e_step == JointEStep::kForwardBackward) {
+    // The exact posterior of each joint trajectory by the multi-agent forward-backward; with the
+    // equilibrium learned, first log Pr(Y_j | e) for every (j, e), then the smoothing under each
+    // e weighted by Pr(e | Y).
+    if (w.capacity.joint_codes == 0) return Status::kCapacityExceeded;
+    JointForwardBackwardProblem problem;
+    problem.model = &model;
+    problem.mdps = mdps;
+    problem.policies = policies;
+    problem.candidates = options.hidden_candidates;
+    problem.floor = options.action_floor;
+    problem.parts = part_view;
+    auto nothing = [](std::size_t, std::size_t, std::span<const double>, std::span<const double>) {};
+    auto accumulate = [&](double weight) {
+      return [&, weight](std::size_t i, std::size_t t, std::span<const double> own, std::span<const double> engaged) {
+        const MdpView& mdp = mdps[i];
+        const auto actions = static_cast<std::size_t>(mdp.num_actions());
+        EStepOutput out;
+        out.stats = &w.stats[i];
+        const std::size_t to_go = StepsToGo(mdp, parts[i], static_cast<std::size_t>(w.stats[i].horizon));
+        double step_weight = 1.0;
+        const double discount = ModelDiscount(m_step, mdp);
+        for (std::size_t u = 0; u < t; ++u) step_weight *= discount;
+        for (std::size_t s = 0; s < states; ++s) {
+          for (std::size_t a = 0; a < actions; ++a) {
+            const double m = own[s * actions + a];
+            if (m != 0.0) AddMarginal(mdp, out, to_go, t, s * actions + a, weight * m, step_weight);
+          }
+          if (engaged[s] == 0.0) continue;
+          for (std::size_t a = 0; a < actions; ++a) {
+            const double pa = policies[i][s * actions + a];
+            if (pa > 0.0 && mdp.IsApplicable(static_cast<std::int32_t>(s), static_cast<std::int32_t>(a))) {
+              AddMarginal(mdp, out, to_go, t, s * actions + a, weight * engaged[s] * pa, step_weight);
+            }
+          }
+        }
+      };
+    };
+    for (std::size_t j = 0; j < joint; ++j) {
+      JointChain c;
+      make_chain(j, c);
+      for (std::size_t e = 0; e < profiles; ++e) {
+        problem.profile = learned ? options.equilibria.subspan(e * n, n) : options.equilibrium;
+        double log_ye = 0.0;
+        if (learned) {
+          const Status s = JointForwardBackward(problem, w.forward_backward, &log_ye, nothing);
+          if (s == Status::kNumericalFailure) {
+            log_ye = -kInfinity;
+          } else {
+            IRL_RETURN_IF_ERROR(s);
+          }
+          w.equilibrium_log[j * profiles + e] = log_ye;
+        } else {
+          IRL_RETURN_IF_ERROR(JointForwardBackward(problem, w.forward_backward, &log_ye, accumulate(share)));
+          sum.log_likelihood += log_ye;
+        }
+      }
+    }
+    if (!learned) {
+      w.posterior[0] = 1.0;
+      return Status::kOk;
+    }
+    double largest = -kInfinity;
+    for (std::size_t e = 0; e < profiles; ++e) {
+      double total = 0.0;
+      for (std::size_t j = 0; j < joint; ++j) total += w.equilibrium_log[j * profiles + e];
+      w.log_weights[e] = total;
+      largest = total > largest ? total : largest;
+    }
+    if (largest == -kInfinity) return Status::kNumericalFailure;
+    double norm = 0.0;
+    for (std::size_t e = 0; e < profiles; ++e) norm += Exp(w.log_weights[e] - largest);
+    for (std::size_t e = 0; e < profiles; ++e) w.posterior[e] = Exp(w.log_weights[e] - largest) / norm;
+    sum.log_likelihood = largest + Log(norm) - Log(static_cast<double>(profiles));
+    for (std::size_t j = 0; j < joint; ++j) {
+      JointChain c;
+      make_chain(j, c);
+      for (std::size_t e = 0; e < profiles; ++e) {
+        if (w.posterior[e] == 0.0 || w.equilibrium_log[j * profiles + e] == -kInfinity) continue;
+        problem.profile = options.equilibria.subspan(e * n, n);
+        double log_ye = 0.0;
+        IRL_RETURN_IF_ERROR(JointForwardBackward(problem, w.forward_backward, &log_ye, accumulate(share * w.posterior[e])));
+      }
+    }
+    return Status::kOk;
+  }
+
   if (options.e_step == JointEStep::kEnumeration) {
     // Every completion of every joint trajectory; with the equilibrium learned, under each e,
     // and Pr(e | Y) proportional to prod_j Pr(Y_j | e) (one equilibrium for all the data).
@@ -785,6 +944,14 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
                                             false, true, part_view, first_view, options.hidden_candidates, rng));
             }
             ++sum.draws;
+          }
+        }
+        for (int q = 0; q < g.agent_proposals; ++q) {
+          for (std::size_t i = 0; i < n; ++i) {
+            bool accepted = false;
+            IRL_RETURN_IF_ERROR(ProposeAgentPart(c, i, parts[i], options.hidden_candidates, first_view, rng, &accepted));
+            ++sum.proposals;
+            sum.accepted += accepted ? 1 : 0;
           }
         }
       }

@@ -82,27 +82,33 @@ struct MultiLearnerEntry {
   bool hidden_data_em;              ///< multi-agent Hidden Data EM (the file's equilibrium known)
   JointEStep e_step;                ///< hidden_data_em only
   JointSampler sampler;             ///< e_step kGibbs only
+  int agent_proposals;              ///< e_step kGibbs only: JointGibbsOptions::agent_proposals
   std::string_view summary;
 };
 
 inline constexpr MultiLearnerEntry kMultiLearners[] = {
-    {"mirl-star", InteractionHandling::kIgnore, false, JointEStep::kGibbs, JointSampler::kBlocked,
+    {"mirl-star", InteractionHandling::kIgnore, false, JointEStep::kGibbs, JointSampler::kBlocked, 0,
      "mIRL*: IRL* for each agent, interactions not modelled (section 6.1)"},
-    {"mirl-star-ne", InteractionHandling::kKnownEquilibrium, false, JointEStep::kGibbs, JointSampler::kBlocked,
+    {"mirl-star-ne", InteractionHandling::kKnownEquilibrium, false, JointEStep::kGibbs, JointSampler::kBlocked, 0,
      "mIRL*+ne: the interaction file's equilibrium overrides the policies at interactions (section 6.1.1)"},
-    {"mirl-star-int", InteractionHandling::kWeighted, false, JointEStep::kGibbs, JointSampler::kBlocked,
+    {"mirl-star-int", InteractionHandling::kWeighted, false, JointEStep::kGibbs, JointSampler::kBlocked, 0,
      "mIRL*+Int: every pure equilibrium of the game, weighted by omega (section 6.1.2)"},
-    {"mhdem-enumerate", InteractionHandling::kKnownEquilibrium, true, JointEStep::kEnumeration, JointSampler::kBlocked,
+    {"mhdem-enumerate", InteractionHandling::kKnownEquilibrium, true, JointEStep::kEnumeration, JointSampler::kBlocked, 0,
      "multi-agent Hidden Data EM, exact E-step listing every joint completion (tiny problems; section 6.3)"},
-    {"mhdem-gibbs", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kGibbs,
+    {"mhdem-exact", InteractionHandling::kKnownEquilibrium, true, JointEStep::kForwardBackward, JointSampler::kBlocked, 0,
+     "multi-agent Hidden Data EM, exact E-step by the multi-agent forward-backward (small problems; Eqs. 6.12, 6.13)"},
+    {"mhdem-gibbs", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kGibbs, 0,
      "multi-agent Hidden Data EM, Gibbs E-step, one node at a time (section 6.3)"},
-    {"mhdem-blocked", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kBlocked,
+    {"mhdem-blocked", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kBlocked, 0,
      "multi-agent Hidden Data EM, blocked Gibbs: one agent's state and action at a step"},
-    {"mhdem-ma-blocked", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kAgentsBlocked,
+    {"mhdem-ma-blocked", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kAgentsBlocked, 0,
      "multi-agent Hidden Data EM, multi-agent blocked Gibbs: every agent's state and action at a step"},
     {"mhdem-blocked-3", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs,
-     JointSampler::kMultiStepBlocked, "multi-agent Hidden Data EM, blocked Gibbs over 3 steps of one agent"},
-    {"mhdem-int", InteractionHandling::kWeighted, true, JointEStep::kGibbs, JointSampler::kBlocked,
+     JointSampler::kMultiStepBlocked, 0, "multi-agent Hidden Data EM, blocked Gibbs over 3 steps of one agent"},
+    {"mhdem-blocked-mh", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kBlocked, 1,
+     "multi-agent Hidden Data EM, blocked Gibbs plus a Metropolis-Hastings move per agent and sweep that proposes its "
+     "whole part from its own posterior (beyond the dissertation)"},
+    {"mhdem-int", InteractionHandling::kWeighted, true, JointEStep::kGibbs, JointSampler::kBlocked, 0,
      "multi-agent Hidden Data EM that also learns which pure equilibrium the agents play (blocked Gibbs)"},
 };
 
