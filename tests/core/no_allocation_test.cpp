@@ -595,7 +595,7 @@ irl::testing::CorridorMdp g_corridor[2];
 irl::FixedTrajectories<2 * kJointTrajectories, kJointSteps> g_joint;
 irl::MirlStarWorkspace g_mirl;
 constexpr irl::MultiHiddenDataEmCapacity kMhdemCapacity{2, kJointLength, 48 * 48, 5, kJointTrajectories,
-                                                        irl::JointChainCodes(2, irl::testing::kCorridorStates, 2)};
+                                                        irl::JointChainCodes(2, irl::testing::kCorridorStates, 2), 2};
 irl::FixedArena<irl::MultiHiddenDataEmWorkspace::Bytes(kCorridorPair, kMhdemCapacity) + 16 * alignof(std::max_align_t)>
     g_mhdem_arena;
 irl::MultiHiddenDataEmWorkspace g_mhdem;
@@ -662,13 +662,14 @@ void RunMultiAgent() {
   Check(OccludeStates(hidden, g_joint) == Status::kOk, "OccludeStates (joint)");
   g_mhdem_arena.arena().Reset();
   Check(g_mhdem.Create(g_mhdem_arena.arena(), kCorridorPair, kMhdemCapacity) == Status::kOk, "MultiHiddenDataEmWorkspace");
-  for (int sampler = 0; sampler < 6; ++sampler) {
+  for (int sampler = 0; sampler < 8; ++sampler) {
     MultiHiddenDataEmOptions options;
     options.equilibrium = std::span<const std::int32_t>(profiles + 6, 2);
     options.hidden_candidates = candidates;
     options.e_step = sampler == 4 ? JointEStep::kEnumeration
                                   : (sampler == 5 ? JointEStep::kForwardBackward : JointEStep::kGibbs);
-    options.gibbs.sampler = static_cast<JointSampler>(sampler % 4);
+    options.gibbs.sampler = sampler == 6 ? JointSampler::kAgentPaths : static_cast<JointSampler>(sampler % 4);
+    options.gibbs.agent_proposals = sampler == 7 ? 1 : 0;  // blocked Gibbs with whole-part proposals
     options.gibbs.samples = 3;
     options.gibbs.burn_in = 1;
     options.max_iterations = 2;

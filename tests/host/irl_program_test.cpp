@@ -470,7 +470,7 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm magic",
        "irl: --algorithm: magic not in {maxent,maxent-drop,irl-star,hdem-enumerate,hdem-exact,hdem-gibbs,"
        "hdem-blocked,hdem-blocked-3,mirl-star,mirl-star-ne,mirl-star-int,mhdem-enumerate,mhdem-exact,mhdem-gibbs,mhdem-blocked,"
-       "mhdem-ma-blocked,mhdem-blocked-3,mhdem-blocked-mh,mhdem-int} (see irl learn --help)"},
+       "mhdem-ma-blocked,mhdem-blocked-3,mhdem-blocked-mh,mhdem-agent-paths,mhdem-int} (see irl learn --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm hdem-exact --m-step newton",
        "irl: --m-step: newton not in {lbfgs,lbfgs-ceres,aeg,sgd,sgd-approx,sgd-empirical} (see irl learn --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm irl-star --m-step sgd",
@@ -883,6 +883,13 @@ TEST_F(IrlProgram, JointExactEStepLearnsShortLogsAndRefusesLongOnes) {
   EXPECT_GT(mh["accepted"].get<int>(), 0);
   EXPECT_LE(mh["accepted"].get<int>(), mh["proposals"].get<int>());
   EXPECT_FALSE(exact.contains("proposals"));
+  // Whole parts drawn exactly: one draw per agent, joint trajectory and sweep.
+  const Json paths = Json::parse(Ok(
+      "learn --interaction ex/patrol_interaction.json --mdp ex/patrol_mdp.json --quiet --algorithm mhdem-agent-paths "
+      "--max-seconds 1 --demos ex/short.csv"));
+  ASSERT_EQ(paths["agents"].size(), 2u);
+  EXPECT_EQ(paths["draws"].get<int>() % 2, 0);
+  EXPECT_GT(paths["draws"].get<int>(), 0);
   // 300 steps of two agents on the 124 states: the messages would take more than 1 GiB.
   Ok(sample + "1 --length 300 --hidden-states 0,1,2 --out ex/long.csv");
   ExpectBadInput(learn + "ex/long.csv",
@@ -898,7 +905,7 @@ TEST_F(IrlProgram, JointLearningRefusesWhatDoesNotFit) {
   ExpectBadInput(std::string(kJointLearn) + " --algorithm hdem-exact",
                  "irl: --algorithm hdem-exact: with --interaction the learner is one of mirl-star, mirl-star-ne, "
                  "mirl-star-int, mhdem-enumerate, mhdem-exact, mhdem-gibbs, mhdem-blocked, mhdem-ma-blocked, "
-                 "mhdem-blocked-3, mhdem-blocked-mh, mhdem-int");
+                 "mhdem-blocked-3, mhdem-blocked-mh, mhdem-agent-paths, mhdem-int");
   ExpectBadInput(std::string(kJointLearn) + " --algorithm mirl-star --trace",
                  "irl: --trace: only mirl-star-int has an omega trace");
   ExpectBadInput(std::string(kJointLearn) + " --algorithm mirl-star --m-step aeg",

@@ -69,6 +69,7 @@ EStepResult RunEStep(const CorridorWorld& world, const JointSet& set, const std:
   c.joint_trajectories = static_cast<std::size_t>(set.size()) / 2;
   c.equilibria = 5;
   c.joint_codes = JointChainCodes(2, testing::kCorridorStates, world.model().length);
+  c.interaction_length = world.model().length;
   testing::ArenaBuffer buffer(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
   auto w = std::make_unique<MultiHiddenDataEmWorkspace>();
   r.status = w->Create(buffer.arena, sizes, c);
@@ -137,7 +138,7 @@ TEST(MultiAgentEStep, EverySamplerAgreesWithTheExactEStepAndTheMovesMatter) {
   options.gibbs.samples = 3000;
   options.gibbs.chains = 2;
   for (const JointSampler sampler : {JointSampler::kGibbs, JointSampler::kBlocked, JointSampler::kAgentsBlocked,
-                                     JointSampler::kMultiStepBlocked}) {
+                                     JointSampler::kMultiStepBlocked, JointSampler::kAgentPaths}) {
     options.gibbs.sampler = sampler;
     options.gibbs.move = true;
     const EStepResult sampled = RunEStep(world, *set, policies, options);
@@ -543,20 +544,44 @@ TEST(MultiAgentEStep, ForwardBackwardRefusesWithoutRoomAndOnImpossibleLogs) {
   ASSERT_EQ(w->Create(small.arena, sizes, c), Status::kOk);
   EXPECT_EQ(detail::JointExpectation(world.model(), world.mdps, *set, pi, options, options.m_step, 0, *w, summary),
             Status::kCapacityExceeded);
+  // A whole-part draw needs the other agents' parts complete, and its own storage.
+  {
+    JointPathWorkspace paths;
+    testing::ArenaBuffer path_room(JointPathWorkspace::Bytes(2, testing::kCorridorStates, 3, world.model().length, 8));
+    ASSERT_EQ(paths.Create(path_room.arena, 2, testing::kCorridorStates, 3, world.model().length, 8), Status::kOk);
+    const InteractionModel model = world.model();
+    const std::array<std::span<const Step>, 2> given{set->Trajectory(0), set->Trajectory(1)};
+    JointForwardBackwardProblem problem;
+    problem.model = &model;
+    problem.mdps = world.mdps;
+    problem.policies = pi;
+    problem.profile = kProfile;
+    problem.parts = given;
+    std::vector<Step> out(given[0].size());
+    Rng rng(1);
+    bool hidden_other = false;
+    for (const Step& x : given[1]) hidden_other = hidden_other || !x.state_observed();
+    ASSERT_TRUE(hidden_other);  // cell 4 is hidden, and agent 1 passes it
+    EXPECT_EQ(DrawAgentPath(problem, 0, paths, rng, out), Status::kInvalidArgument);
+    std::vector<Step> wrong(out.size() + 1);
+    EXPECT_EQ(DrawAgentPath(problem, 0, paths, rng, wrong), Status::kInvalidArgument);
+    JointPathWorkspace none;
+    EXPECT_EQ(DrawAgentPath(problem, 1, none, rng, out), Status::kInvalidArgument);
+  }
   EXPECT_EQ(JointChainCodes(2, 16, 2), std::size_t{16 * 16 * 3 * 3 * 2});
   EXPECT_EQ(JointChainCodes(3, 16, 2), std::size_t{16 * 16 * 16 * 27 * 8});
   EXPECT_EQ(JointChainCodes(8, 1 << 20, 3), 0u);  // beyond the limit
   EXPECT_EQ(JointChainCodes(1, 16, 2), 0u);
 }
 
-TEST(MultiAgentEStep, OnLongLogsWholePartProposalsReachTheExactCountsWhereBlockedGibbsStalls) {
+TEST(MultiAgentEStep, OnLongLogsWholePartDrawsReachTheExactCountsWhereBlockedGibbsStalls) {
   // Logs far beyond enumeration: three joint trajectories of 40 steps, cells 3 to 5 hidden (101
   // hidden agent-steps); the exact counts from the forward-backward. A chain that redraws one
   // agent-step at a time mixes slowly here, since a hidden stretch is pinned by its observed
-  // ends and its neighbours; one whole-part Metropolis-Hastings proposal per agent and sweep
-  // (agent_proposals) moves it. Where the agents interact while hidden the proposals, drawn
-  // without the interaction, are mostly refused, so the test asserts on the joint trajectory
-  // without such a step and prints the others.
+  // ends and its neighbours. One whole-part Metropolis-Hastings proposal per agent and sweep
+  // (agent_proposals) moves it where the agents do not interact while hidden; there, proposals
+  // drawn without the interaction are mostly refused. Whole parts drawn exactly given the other
+  // agent (kAgentPaths) move in both cases.
   CorridorWorld world;
   ASSERT_TRUE(world.ok);
   const auto policies = SoftPolicies(world, 0.3);
@@ -577,7 +602,8 @@ TEST(MultiAgentEStep, OnLongLogsWholePartProposalsReachTheExactCountsWhereBlocke
     for (int st = 6; st < 12; ++st) mask[static_cast<std::size_t>(i * testing::kCorridorStates + st)] = 1;
   }
   int total_hidden = 0;
-  int calm = -1;  // a joint trajectory with no interaction at a hidden step
+  int calm = -1;     // a joint trajectory with no interaction at a hidden step
+  int tangled = -1;  // one with such a step
   std::size_t k = 0;
   for (int j = 0; j < 3; ++j) {
     // Each joint trajectory alone.
@@ -606,23 +632,38 @@ TEST(MultiAgentEStep, OnLongLogsWholePartProposalsReachTheExactCountsWhereBlocke
     const EStepResult blocked = RunEStep(world, *one, policies, options);
     options.gibbs.agent_proposals = 1;
     const EStepResult proposed = RunEStep(world, *one, policies, options);
+    options.gibbs.agent_proposals = 0;
+    options.gibbs.sampler = JointSampler::kAgentPaths;
+    const EStepResult paths = RunEStep(world, *one, policies, options);
     ASSERT_EQ(blocked.status, Status::kOk);
     ASSERT_EQ(proposed.status, Status::kOk);
+    ASSERT_EQ(paths.status, Status::kOk);
     const double blocked_error = MaxDifference(blocked.counts, exact.counts);
     const double proposed_error = MaxDifference(proposed.counts, exact.counts);
+    const double paths_error = MaxDifference(paths.counts, exact.counts);
     std::printf("joint trajectory %d: %d hidden agent-steps, %s; max difference to the exact counts: blocked Gibbs "
-                "%.4f, with whole-part proposals %.4f (%lld of %lld accepted)\n",
+                "%.4f, with whole-part proposals %.4f (%lld of %lld accepted), whole parts drawn exactly %.4f\n",
                 j, hidden_steps, hidden_interaction ? "an interaction while hidden" : "no interaction while hidden",
                 blocked_error, proposed_error, static_cast<long long>(proposed.summary.accepted),
-                static_cast<long long>(proposed.summary.proposals));
+                static_cast<long long>(proposed.summary.proposals), paths_error);
+    if (hidden_interaction && tangled < 0) {
+      // The first with an interaction while hidden: the exact whole-part draws move, the
+      // proposals and one-step blocks do not.
+      tangled = j;
+      EXPECT_LT(paths_error, 0.05);
+      EXPECT_GT(blocked_error, 3.0 * paths_error);
+      EXPECT_GT(proposed_error, 3.0 * paths_error);
+    }
     if (hidden_interaction || calm >= 0) continue;
     calm = j;
     EXPECT_EQ(proposed.summary.accepted, proposed.summary.proposals);  // nothing for the interaction to refuse
     EXPECT_LT(proposed_error, 0.05);
     EXPECT_GT(blocked_error, 5.0 * proposed_error);
+    EXPECT_LT(paths_error, 0.05);
   }
   EXPECT_EQ(total_hidden, 101);
   EXPECT_GE(calm, 0) << "no joint trajectory without an interaction at a hidden step";
+  EXPECT_GE(tangled, 0) << "no joint trajectory with an interaction at a hidden step";
 }
 
 }  // namespace

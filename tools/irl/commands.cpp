@@ -1025,6 +1025,18 @@ void RunMultiHiddenDataEm(const LearnOptions& options, const host::MultiLearnerE
     }
     capacity.joint_codes = codes;
   }
+  if (learner.sampler == JointSampler::kAgentPaths) {
+    // An index over every code of the joint chain (4 bytes each), and sparse messages.
+    constexpr double kIndexLimit = 1024.0 * 1024.0 * 1024.0;  // bytes
+    const std::size_t codes = JointChainCodes(file.agents, sizes[0].states, file.length);
+    if (codes == 0 || static_cast<double>(codes) * 4.0 > kIndexLimit) {
+      throw BadInput(options.algorithm + ": the joint chain of " + std::to_string(file.agents) + " agents on " +
+                     std::to_string(sizes[0].states) + " states with interactions of " + std::to_string(file.length) +
+                     " steps has " + (codes == 0 ? std::string("too many") : std::to_string(codes)) +
+                     " codes, more than its index takes (1024 MiB); use mhdem-blocked-mh or mhdem-blocked");
+    }
+    capacity.interaction_length = file.length;
+  }
   HostArena memory(MultiHiddenDataEmWorkspace::Bytes(sizes, capacity));
   auto workspace = std::make_unique<MultiHiddenDataEmWorkspace>();
   Expect(workspace->Create(memory.arena(), sizes, capacity), "allocating the learner");

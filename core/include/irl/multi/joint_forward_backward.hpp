@@ -29,6 +29,7 @@
 
 #include "irl/core/arena.hpp"
 #include "irl/core/math.hpp"
+#include "irl/core/random.hpp"
 #include "irl/core/status.hpp"
 #include "irl/mdp/mdp.hpp"
 #include "irl/mdp/trajectory.hpp"
@@ -57,15 +58,31 @@ namespace irl {
   return total;
 }
 
+/// Each agent's successor lists from one code (the file comment's w^i and its terms).
+struct JointSuccessorScratch {
+  std::span<std::int32_t> next_state{};  ///< N x S: each agent's successor states from one code
+  std::span<double> next_weight{};      ///< N x S: w^i of the file comment
+  std::span<double> next_action{};      ///< N x S x A: its terms, Pr(a) T(s, a, s')
+  std::span<std::int32_t> slot{};       ///< N x S: where a successor sits in the lists, -1 if not
+
+  [[nodiscard]] static constexpr std::size_t Bytes(std::size_t n, std::size_t s, std::size_t a) {
+    return 2 * ArenaBytes<std::int32_t>(n * s) + ArenaBytes<double>(n * s) + ArenaBytes<double>(n * s * a);
+  }
+  void Create(Arena& arena, std::size_t n, std::size_t s, std::size_t a) {
+    next_state = arena.Allocate<std::int32_t>(n * s);
+    slot = arena.Allocate<std::int32_t>(n * s);
+    next_weight = arena.Allocate<double>(n * s);
+    next_action = arena.Allocate<double>(n * s * a);
+    for (std::int32_t& x : slot) x = -1;
+  }
+};
+
 /// Storage of the forward-backward for one joint trajectory at a time.
 struct JointForwardBackwardWorkspace {
   std::span<double> forward{};          ///< (H + 1) x codes: the scaled forward messages
   std::span<double> backward{};         ///< 2 x codes: the scaled backward messages of t and t + 1
   std::span<double> scale{};            ///< H + 1: each step's normaliser
-  std::span<std::int32_t> next_state{};  ///< N x S: each agent's successor states from one code
-  std::span<double> next_weight{};      ///< N x S: w^i of the file comment
-  std::span<double> next_action{};      ///< N x S x A: its terms, Pr(a) T(s, a, s')
-  std::span<std::int32_t> slot{};       ///< N x S: where a successor sits in the lists, -1 if not
+  JointSuccessorScratch lists{};
   std::span<double> own{};              ///< N x S x A: this step's marginal of (s, a), playing its policy
   std::span<double> engaged{};          ///< N x S: this step's marginal of s, interacting
   std::size_t codes = 0;
@@ -80,8 +97,7 @@ struct JointForwardBackwardWorkspace {
     const auto h = static_cast<std::size_t>(horizon > 0 ? horizon : 0) + 1;
     const std::size_t c = codes > 0 ? codes : 1;
     return ArenaBytes<double>(h * c) + ArenaBytes<double>(2 * c) + ArenaBytes<double>(h) +
-           2 * ArenaBytes<std::int32_t>(n * s) + ArenaBytes<double>(n * s) + 2 * ArenaBytes<double>(n * s * a) +
-           ArenaBytes<double>(n * s);
+           JointSuccessorScratch::Bytes(n, s, a) + ArenaBytes<double>(n * s * a) + ArenaBytes<double>(n * s);
   }
   [[nodiscard]] Status Create(Arena& arena, int agents_, std::int32_t states, std::int32_t actions, std::size_t codes_,
                               int horizon_) {
@@ -95,14 +111,10 @@ struct JointForwardBackwardWorkspace {
     forward = arena.Allocate<double>(h * codes_);
     backward = arena.Allocate<double>(2 * codes_);
     scale = arena.Allocate<double>(h);
-    next_state = arena.Allocate<std::int32_t>(n * s);
-    slot = arena.Allocate<std::int32_t>(n * s);
-    next_weight = arena.Allocate<double>(n * s);
-    next_action = arena.Allocate<double>(n * s * a);
+    lists.Create(arena, n, s, a);
     own = arena.Allocate<double>(n * s * a);
     engaged = arena.Allocate<double>(n * s);
     if (arena.failed()) return Status::kCapacityExceeded;
-    for (std::int32_t& x : slot) x = -1;
     codes = codes_;
     horizon = horizon_;
     agents = agents_;
@@ -179,7 +191,7 @@ inline double ActionWeight(const JointForwardBackwardProblem& p, std::size_t i, 
 /// Fills agent i's successor list from its state s and interaction step k at step t (the file
 /// comment's w^i and its terms); an agent inactive at t + 1 has the one entry state 0, with the
 /// action weights alone. Returns the list's length.
-inline std::size_t AgentSuccessors(const JointForwardBackwardProblem& p, JointForwardBackwardWorkspace& w, std::size_t i,
+inline std::size_t AgentSuccessors(const JointForwardBackwardProblem& p, JointSuccessorScratch& w, std::size_t i,
                                    std::size_t t, std::int32_t s, std::int32_t k) {
   const MdpView& mdp = p.mdps[i];
   const auto states = static_cast<std::size_t>(mdp.num_states());
@@ -245,7 +257,7 @@ inline std::size_t AgentSuccessors(const JointForwardBackwardProblem& p, JointFo
 /// For the code `code` of step t: every successor code of step t + 1 with its weight
 /// prod_i w^i, and the chosen list entries, passed to visit(next_code, weight, choice).
 template <class Visit>
-inline void ForEachSuccessor(const JointForwardBackwardProblem& p, JointForwardBackwardWorkspace& w,
+inline void ForEachSuccessor(const JointForwardBackwardProblem& p, JointSuccessorScratch& w,
                              const JointCoder& coder, std::size_t t, std::size_t code, std::size_t* counts,
                              Visit&& visit) {
   const std::size_t n = coder.width;
@@ -311,7 +323,7 @@ template <class Visit>
   const std::int32_t actions = p.mdps[0].num_actions();
   const auto s_count = static_cast<std::size_t>(states);
   const auto a_count = static_cast<std::size_t>(actions);
-  if (w.next_state.size() < n * s_count || w.next_action.size() < n * s_count * a_count ||
+  if (w.lists.next_state.size() < n * s_count || w.lists.next_action.size() < n * s_count * a_count ||
       w.own.size() < n * s_count * a_count || w.engaged.size() < n * s_count ||
       (!p.candidates.empty() && p.candidates.size() != n * s_count)) {
     return Status::kInvalidArgument;
@@ -385,7 +397,7 @@ template <class Visit>
     for (std::size_t code = 0; code < codes; ++code) {
       const double a = now[code];
       if (a == 0.0) continue;
-      detail::ForEachSuccessor(p, w, coder, t, code, counts,
+      detail::ForEachSuccessor(p, w.lists, coder, t, code, counts,
                                [&](std::size_t to, double weight, const std::size_t*) { next[to] += a * weight; });
     }
   }
@@ -407,7 +419,7 @@ template <class Visit>
       JointState here;
       coder.Decode(code, here);
       double beta = 0.0;
-      detail::ForEachSuccessor(p, w, coder, t, code, counts, [&](std::size_t to, double weight, const std::size_t* choice) {
+      detail::ForEachSuccessor(p, w.lists, coder, t, code, counts, [&](std::size_t to, double weight, const std::size_t* choice) {
         const double b = after[to] / scale;
         if (b == 0.0) return;
         beta += weight * b;
@@ -416,12 +428,12 @@ template <class Visit>
           if (t >= p.parts[i].size()) continue;
           double rest = a * b;
           for (std::size_t j = 0; j < n; ++j) {
-            if (j != i) rest *= w.next_weight[j * s_count + choice[j]];
+            if (j != i) rest *= w.lists.next_weight[j * s_count + choice[j]];
           }
           const std::size_t m = choice[i];
           const auto s = static_cast<std::size_t>(here.state[i]);
           for (std::size_t act = 0; act < a_count; ++act) {
-            const double term = w.next_action[(i * s_count + m) * a_count + act];
+            const double term = w.lists.next_action[(i * s_count + m) * a_count + act];
             if (term == 0.0) continue;
             if (here.interaction_step[i] < 0) {
               w.own[(i * s_count + s) * a_count + act] += rest * term;
@@ -441,6 +453,214 @@ template <class Visit>
     const std::span<double> swap = after;
     after = before;
     before = swap;
+  }
+  return Status::kOk;
+}
+
+/// Storage of DrawAgentPath: sparse forward messages, one list of (code, weight) per step.
+struct JointPathWorkspace {
+  std::span<std::uint32_t> code{};     ///< entries: the codes of every step's list, step after step
+  std::span<double> alpha{};           ///< entries: their scaled forward weights
+  std::span<std::size_t> begin{};      ///< H + 2: where step t's list starts
+  std::span<std::int32_t> index{};     ///< codes: where a code sits in the list being built, -1 if not
+  std::span<double> weights{};         ///< per_step: scratch of a backward draw
+  std::span<std::uint32_t> thresholds{};  ///< per_step
+  JointSuccessorScratch lists{};
+  std::size_t codes = 0;
+  std::size_t entries = 0;
+  std::size_t per_step = 0;
+  int horizon = 0;
+  int agents = 0;
+
+  /// Codes a step can hold when every agent but one is clamped: S (L + 1)^N 2^(N (N - 1) / 2),
+  /// the codes of JointChainCodes over S^(N - 1).
+  [[nodiscard]] static constexpr std::size_t PerStep(int agents, std::int32_t states, std::int32_t length) {
+    const std::size_t all = JointChainCodes(agents, states, length);
+    std::size_t others = 1;
+    for (int i = 1; i < agents; ++i) others *= static_cast<std::size_t>(states > 0 ? states : 1);
+    return all / others;
+  }
+  [[nodiscard]] static constexpr std::size_t Bytes(int agents, std::int32_t states, std::int32_t actions, std::int32_t length,
+                                                   int horizon) {
+    const auto n = static_cast<std::size_t>(agents > 0 ? agents : 1);
+    const auto s = static_cast<std::size_t>(states > 0 ? states : 1);
+    const auto a = static_cast<std::size_t>(actions > 0 ? actions : 1);
+    const auto h = static_cast<std::size_t>(horizon > 0 ? horizon : 0) + 1;
+    const std::size_t codes = JointChainCodes(agents, states, length);
+    const std::size_t per = PerStep(agents, states, length);
+    return ArenaBytes<std::uint32_t>(h * per) + ArenaBytes<double>(h * per) + ArenaBytes<std::size_t>(h + 1) +
+           ArenaBytes<std::int32_t>(codes > 0 ? codes : 1) + ArenaBytes<double>(per > a ? per : a) +
+           ArenaBytes<std::uint32_t>(per > a ? per : a) + JointSuccessorScratch::Bytes(n, s, a);
+  }
+  [[nodiscard]] Status Create(Arena& arena, int agents_, std::int32_t states, std::int32_t actions, std::int32_t length,
+                              int horizon_) {
+    const std::size_t all = JointChainCodes(agents_, states, length);
+    if (all == 0 || all > 0xFFFFFFFFu || actions < 1 || horizon_ < 1) return Status::kInvalidArgument;
+    const auto n = static_cast<std::size_t>(agents_);
+    const auto h = static_cast<std::size_t>(horizon_) + 1;
+    per_step = PerStep(agents_, states, length);
+    entries = h * per_step;
+    code = arena.Allocate<std::uint32_t>(entries);
+    alpha = arena.Allocate<double>(entries);
+    begin = arena.Allocate<std::size_t>(h + 1);
+    index = arena.Allocate<std::int32_t>(all);
+    const std::size_t draw = per_step > static_cast<std::size_t>(actions) ? per_step : static_cast<std::size_t>(actions);
+    weights = arena.Allocate<double>(draw);
+    thresholds = arena.Allocate<std::uint32_t>(draw);
+    lists.Create(arena, n, static_cast<std::size_t>(states), static_cast<std::size_t>(actions));
+    if (arena.failed()) return Status::kCapacityExceeded;
+    for (std::int32_t& x : index) x = -1;
+    codes = all;
+    horizon = horizon_;
+    agents = agents_;
+    return Status::kOk;
+  }
+};
+
+/// Draws agent `agent`'s whole part exactly from its conditional given every other agent's part
+/// (a blocked Gibbs step whose block is the agent's trajectory): the forward messages of the
+/// file comment with the other agents' states and actions taken as observed, kept sparse (only
+/// the codes the observations reach), then a backward draw of the codes and of the agent's
+/// actions, integer-sampled. `p.parts[j]` for j != agent must be complete (no hidden step);
+/// `p.parts[agent]` holds the agent's observations, and `out` (its length) receives the draw.
+/// Fails with kInvalidArgument on sizes, kCapacityExceeded beyond the workspace,
+/// kNumericalFailure when the observations have probability 0 given the others.
+/// O(H reached codes prod_i successors_i (N^2 + A)).
+[[nodiscard]] inline Status DrawAgentPath(const JointForwardBackwardProblem& p, std::size_t agent, JointPathWorkspace& w,
+                                          Rng& rng, std::span<Step> out) {
+  if (p.model == nullptr) return Status::kInvalidArgument;
+  const auto n = static_cast<std::size_t>(p.model->agents);
+  if (n < 2 || n > static_cast<std::size_t>(kMaxAgents) || p.mdps.size() != n || p.policies.size() != n ||
+      p.profile.size() != n || p.parts.size() != n || static_cast<int>(n) != w.agents || agent >= n ||
+      out.size() != p.parts[agent].size()) {
+    return Status::kInvalidArgument;
+  }
+  const std::int32_t states = p.mdps[0].num_states();
+  const std::int32_t actions = p.mdps[0].num_actions();
+  const auto s_count = static_cast<std::size_t>(states);
+  const auto a_count = static_cast<std::size_t>(actions);
+  std::size_t horizon = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.mdps[i].num_states() != states || p.mdps[i].num_actions() != actions ||
+        p.policies[i].size() != p.mdps[i].sizes.rows() || p.parts[i].empty()) {
+      return Status::kInvalidArgument;
+    }
+    for (const Step& y : p.parts[i]) {
+      if (i != agent && (!y.state_observed() || !y.action_observed())) return Status::kInvalidArgument;
+      if ((y.state_observed() && (y.state < 0 || y.state >= states)) ||
+          (y.action_observed() && (y.action < 0 || y.action >= actions))) {
+        return Status::kIndexOutOfRange;
+      }
+    }
+    horizon = p.parts[i].size() > horizon ? p.parts[i].size() : horizon;
+  }
+  const std::size_t codes = JointChainCodes(p.model->agents, states, p.model->length);
+  if (horizon > static_cast<std::size_t>(w.horizon) || codes == 0 || codes != w.codes ||
+      w.lists.next_action.size() < n * s_count * a_count) {
+    return Status::kCapacityExceeded;
+  }
+  const detail::JointCoder coder{n, s_count, static_cast<std::size_t>(p.model->length) + 1, n * (n - 1) / 2};
+  std::size_t counts[kMaxAgents];
+  std::size_t used = 0;  // entries filled
+  auto add = [&](std::size_t to, double weight) {
+    std::int32_t& at = w.index[to];
+    if (at < 0) {
+      if (used >= w.entries) return false;
+      at = static_cast<std::int32_t>(used);
+      w.code[used] = static_cast<std::uint32_t>(to);
+      w.alpha[used] = 0.0;
+      ++used;
+    }
+    w.alpha[static_cast<std::size_t>(at)] += weight;
+    return true;
+  };
+  // Leaves the index clean when a step being built is given up.
+  auto forget = [&](std::size_t from) {
+    for (std::size_t e = from; e < used; ++e) w.index[w.code[e]] = -1;
+  };
+  // Step 0: the agent's allowed states, the others' observed ones.
+  w.begin[0] = 0;
+  {
+    JointState x;
+    for (std::size_t i = 0; i < n; ++i) {
+      x.before[i] = kHidden;
+      x.interaction_step[i] = -1;
+      x.active[i] = true;
+      if (i != agent) x.state[i] = p.parts[i][0].state;
+    }
+    for (std::int32_t s = 0; s < states; ++s) {
+      if (!detail::StateAllowed(p, agent, 0, s)) continue;
+      const double weight = p.parts[agent][0].state_observed() ? 1.0 : p.mdps[agent].initial[static_cast<std::size_t>(s)];
+      if (!(weight > 0.0)) continue;
+      JointState y = x;
+      y.state[agent] = s;
+      StartInteractions(*p.model, y);
+      if (!add(coder.Encode(y), weight)) {
+        forget(0);
+        return Status::kCapacityExceeded;
+      }
+    }
+  }
+  for (std::size_t t = 0;; ++t) {
+    const std::size_t first = w.begin[t];
+    w.begin[t + 1] = used;
+    double total = 0.0;
+    for (std::size_t e = first; e < used; ++e) {
+      total += w.alpha[e];
+      w.index[w.code[e]] = -1;
+    }
+    if (!(total > 0.0) || !IsFinite(total)) return Status::kNumericalFailure;
+    if (used - first > w.per_step) return Status::kCapacityExceeded;
+    for (std::size_t e = first; e < used; ++e) w.alpha[e] /= total;
+    if (t == horizon) break;
+    const std::size_t last = used;
+    for (std::size_t e = first; e < last; ++e) {
+      const double a = w.alpha[e];
+      bool room = true;
+      detail::ForEachSuccessor(p, w.lists, coder, t, w.code[e], counts,
+                               [&](std::size_t to, double weight, const std::size_t*) { room = add(to, a * weight) && room; });
+      if (!room) {
+        forget(last);
+        return Status::kCapacityExceeded;
+      }
+    }
+  }
+  // Backward: the code of step H is the single one of its list; then each step's code given the
+  // next one's, and the agent's action given both.
+  std::size_t chosen = w.code[w.begin[horizon]];
+  for (std::size_t t = horizon; t-- > 0;) {
+    const std::size_t first = w.begin[t];
+    const std::size_t count = w.begin[t + 1] - first;
+    for (std::size_t e = 0; e < count; ++e) {
+      double into = 0.0;
+      detail::ForEachSuccessor(p, w.lists, coder, t, w.code[first + e], counts,
+                               [&](std::size_t to, double weight, const std::size_t*) {
+                                 if (to == chosen) into += weight;
+                               });
+      w.weights[e] = w.alpha[first + e] * into;
+    }
+    IRL_RETURN_IF_ERROR(QuantiseWeights(w.weights.first(count), w.thresholds.first(count)));
+    const std::size_t pick = first + SampleQuantised(w.thresholds.first(count), rng);
+    if (t < out.size()) {
+      // The agent's action: in proportion to its term towards the chosen next state.
+      JointState next;
+      coder.Decode(chosen, next);
+      JointState here;
+      coder.Decode(w.code[pick], here);
+      const std::int32_t to = t + 1 < out.size() ? next.state[agent] : 0;
+      const std::size_t m = detail::AgentSuccessors(p, w.lists, agent, t, here.state[agent], here.interaction_step[agent]);
+      std::size_t slot = m;
+      for (std::size_t k = 0; k < m; ++k) {
+        if (w.lists.next_state[agent * s_count + k] == to) slot = k;
+      }
+      if (slot == m) return Status::kNumericalFailure;
+      for (std::size_t act = 0; act < a_count; ++act) {
+        w.weights[act] = w.lists.next_action[(agent * s_count + slot) * a_count + act];
+      }
+      IRL_RETURN_IF_ERROR(QuantiseWeights(w.weights.first(a_count), w.thresholds.first(a_count)));
+      out[t] = Step{here.state[agent], static_cast<std::int32_t>(SampleQuantised(w.thresholds.first(a_count), rng))};
+    }
+    chosen = w.code[pick];
   }
   return Status::kOk;
 }

@@ -41,6 +41,11 @@
 ///                      which needs (candidate states x A)^block_length room (block_candidates)
 ///                      and is refused with kCapacityExceeded beyond it (the dissertation draws
 ///                      the block by forward-backward instead; not built here).
+///      kAgentPaths     beyond the dissertation: one agent's whole part at a time, drawn exactly
+///                      given the other agents' parts (DrawAgentPath of
+///                      irl/multi/joint_forward_backward.hpp: the forward-backward with the
+///                      others clamped, interactions included); needs
+///                      MultiHiddenDataEmCapacity::interaction_length.
 ///    A node's conditional needs the interaction status of every later step its value can
 ///    change: the chain replays the rule from the node until the status is again the one it
 ///    had, so a draw costs the candidates times a few steps, not times the trajectory.
@@ -72,7 +77,7 @@
 namespace irl {
 
 enum class JointEStep : std::uint8_t { kEnumeration, kForwardBackward, kGibbs };
-enum class JointSampler : std::uint8_t { kGibbs, kBlocked, kAgentsBlocked, kMultiStepBlocked };
+enum class JointSampler : std::uint8_t { kGibbs, kBlocked, kAgentsBlocked, kMultiStepBlocked, kAgentPaths };
 
 struct JointGibbsOptions {
   JointSampler sampler = JointSampler::kBlocked;
@@ -144,6 +149,8 @@ struct MultiHiddenDataEmCapacity {
   std::size_t joint_trajectories = 1;  ///< joint trajectories whose chains are kept at once (all of the set)
   /// kForwardBackward: codes of the joint chain per step (JointChainCodes); 0 leaves it out.
   std::size_t joint_codes = 0;
+  /// kAgentPaths: the interaction model's length, which sizes the paths' storage; 0 leaves it out.
+  std::int32_t interaction_length = 0;
 };
 
 struct MultiHiddenDataEmWorkspace {
@@ -164,6 +171,7 @@ struct MultiHiddenDataEmWorkspace {
   std::span<double> posterior{};       ///< E: Pr(e | Y) at the last E-step (the equilibrium learned)
   std::span<double> equilibrium_log{};  ///< J * E: log Pr(Y_j | e) (scratch)
   JointForwardBackwardWorkspace forward_backward{};  ///< kForwardBackward, when capacity.joint_codes > 0
+  JointPathWorkspace paths{};  ///< kAgentPaths, when capacity.interaction_length > 0
   MultiHiddenDataEmCapacity capacity{};
 
   [[nodiscard]] static constexpr std::size_t Bytes(std::span<const MdpSizes> sizes, const MultiHiddenDataEmCapacity& c) {
@@ -186,6 +194,9 @@ struct MultiHiddenDataEmWorkspace {
            ArenaBytes<double>(j * static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1)) +
            (c.joint_codes > 0 && !sizes.empty()
                 ? JointForwardBackwardWorkspace::Bytes(c.agents, sizes[0].states, sizes[0].actions, c.joint_codes, c.horizon)
+                : 0) +
+           (c.interaction_length > 0 && !sizes.empty()
+                ? JointPathWorkspace::Bytes(c.agents, sizes[0].states, sizes[0].actions, c.interaction_length, c.horizon)
                 : 0);
   }
   [[nodiscard]] Status Create(Arena& arena, std::span<const MdpSizes> sizes, const MultiHiddenDataEmCapacity& c) {
@@ -220,6 +231,9 @@ struct MultiHiddenDataEmWorkspace {
     equilibrium_log = arena.Allocate<double>(j * static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1));
     if (c.joint_codes > 0) {
       IRL_RETURN_IF_ERROR(forward_backward.Create(arena, c.agents, sizes[0].states, sizes[0].actions, c.joint_codes, c.horizon));
+    }
+    if (c.interaction_length > 0) {
+      IRL_RETURN_IF_ERROR(paths.Create(arena, c.agents, sizes[0].states, sizes[0].actions, c.interaction_length, c.horizon));
     }
     capacity = c;
     return arena.failed() ? Status::kCapacityExceeded : Status::kOk;
@@ -909,7 +923,27 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
         JointChain c;
         make_chain(j, c);
         c.profile = learned ? options.equilibria.subspan(current * n, n) : options.equilibrium;
-        for (std::size_t t = 0; t < c.horizon; ++t) {
+        if (g.sampler == JointSampler::kAgentPaths) {
+          // Each agent's whole part given the others' current parts.
+          std::span<const Step> given[kMaxAgents];
+          for (std::size_t i = 0; i < n; ++i) {
+            for (std::size_t k = 0; k < n; ++k) {
+              given[k] = k == i ? parts[k] : std::span<const Step>(&c.X(k, 0), c.lengths[k]);
+            }
+            JointForwardBackwardProblem problem;
+            problem.model = &model;
+            problem.mdps = mdps;
+            problem.policies = policies;
+            problem.profile = c.profile;
+            problem.parts = std::span<const std::span<const Step>>(given, n);
+            problem.candidates = options.hidden_candidates;
+            problem.floor = options.action_floor;
+            IRL_RETURN_IF_ERROR(DrawAgentPath(problem, i, w.paths, rng, std::span<Step>(&c.X(i, 0), c.lengths[i])));
+            c.Rebuild(first_view);
+            ++sum.draws;
+          }
+        }
+        for (std::size_t t = 0; t < c.horizon && g.sampler != JointSampler::kAgentPaths; ++t) {
           if (g.sampler == JointSampler::kAgentsBlocked) {
             for (std::size_t i = 0; i < n; ++i) {
               agents[i] = i;

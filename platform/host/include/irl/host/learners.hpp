@@ -108,6 +108,9 @@ inline constexpr MultiLearnerEntry kMultiLearners[] = {
     {"mhdem-blocked-mh", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kBlocked, 1,
      "multi-agent Hidden Data EM, blocked Gibbs plus a Metropolis-Hastings move per agent and sweep that proposes its "
      "whole part from its own posterior (beyond the dissertation)"},
+    {"mhdem-agent-paths", InteractionHandling::kKnownEquilibrium, true, JointEStep::kGibbs, JointSampler::kAgentPaths, 0,
+     "multi-agent Hidden Data EM, Gibbs over whole parts: each agent's part drawn exactly given the others' "
+     "(beyond the dissertation)"},
     {"mhdem-int", InteractionHandling::kWeighted, true, JointEStep::kGibbs, JointSampler::kBlocked, 0,
      "multi-agent Hidden Data EM that also learns which pure equilibrium the agents play (blocked Gibbs)"},
 };
