@@ -137,21 +137,29 @@ TEST(MultiAgentEStep, EverySamplerAgreesWithTheExactEStepAndTheMovesMatter) {
   options.e_step = JointEStep::kGibbs;
   options.gibbs.samples = 3000;
   options.gibbs.chains = 2;
-  for (const JointSampler sampler : {JointSampler::kGibbs, JointSampler::kBlocked, JointSampler::kAgentsBlocked,
-                                     JointSampler::kMultiStepBlocked, JointSampler::kAgentPaths}) {
+  for (int run = 0; run < 6; ++run) {
+    // The five samplers, then blocked Gibbs with whole-part proposals.
+    const JointSampler sampler = run == 5 ? JointSampler::kBlocked : static_cast<JointSampler>(run);
     options.gibbs.sampler = sampler;
+    options.gibbs.agent_proposals = run == 5 ? 1 : 0;
     options.gibbs.move = true;
     const EStepResult sampled = RunEStep(world, *set, policies, options);
+    if (run == 5) {
+      // Those taken must keep the chain's distribution, which the comparison below checks.
+      std::printf("whole-part proposals: %lld of %lld accepted\n", static_cast<long long>(sampled.summary.accepted),
+                  static_cast<long long>(sampled.summary.proposals));
+      EXPECT_GT(sampled.summary.accepted, 0);
+    }
     ASSERT_EQ(sampled.status, Status::kOk);
     options.gibbs.move = false;
     const EStepResult still = RunEStep(world, *set, policies, options);
     ASSERT_EQ(still.status, Status::kOk);
     const double moving = MaxDifference(sampled.counts, exact.counts);
     const double standing = MaxDifference(still.counts, exact.counts);
-    std::printf("seed %d, sampler %d: %d hidden steps, max difference to the exact counts %.4f (moves) %.4f (start only)\n",
-                static_cast<int>(seed), static_cast<int>(sampler), hidden_steps, moving, standing);
-    EXPECT_LT(moving, 0.05) << static_cast<int>(sampler);
-    EXPECT_GT(standing, 3.0 * moving) << static_cast<int>(sampler);
+    std::printf("seed %d, run %d: %d hidden steps, max difference to the exact counts %.4f (moves) %.4f (start only)\n",
+                static_cast<int>(seed), run, hidden_steps, moving, standing);
+    EXPECT_LT(moving, 0.05) << run;
+    EXPECT_GT(standing, 3.0 * moving) << run;
   }
 }
 
@@ -490,15 +498,19 @@ TEST(MultiAgentEStep, ForwardBackwardIsTheEnumerationsPosterior) {
       first_mask[st] = first_mask[st] != 0 || world.mdps[0].initial[st] > 0.0 ? 1 : 0;
     }
     options.hidden_candidates = first_mask;
-    for (const bool learned : {false, true}) {
+    for (const int pass : {0, 1, 2}) {
+      // The equilibrium given, learned, and given with a floor large enough to matter.
+      const bool learned = pass == 1;
+      options.action_floor = pass == 2 ? 0.05 : 1e-12;
       options.equilibria = learned ? std::span<const std::int32_t>(kEquilibria) : std::span<const std::int32_t>();
       options.e_step = JointEStep::kEnumeration;
       const EStepResult listed = RunEStep(world, *user, policies, options);
       options.e_step = JointEStep::kForwardBackward;
       const EStepResult smoothed = RunEStep(world, *user, policies, options);
       char what[96];
-      std::snprintf(what, sizeof what, "seed %d, %s, equilibrium %s", static_cast<int>(seed),
-                    terminal < 0 ? "no terminal state" : "terminal state 7", learned ? "learned" : "given");
+      std::snprintf(what, sizeof what, "seed %d, %s, equilibrium %s, action floor %g", static_cast<int>(seed),
+                    terminal < 0 ? "no terminal state" : "terminal state 7", learned ? "learned" : "given",
+                    options.action_floor);
       ExpectSamePosterior(smoothed, listed, what);
     }
   }
@@ -567,6 +579,33 @@ TEST(MultiAgentEStep, ForwardBackwardRefusesWithoutRoomAndOnImpossibleLogs) {
     EXPECT_EQ(DrawAgentPath(problem, 0, paths, rng, wrong), Status::kInvalidArgument);
     JointPathWorkspace none;
     EXPECT_EQ(DrawAgentPath(problem, 1, none, rng, out), Status::kInvalidArgument);
+    // With the other agent complete: a part impossible given it fails, and leaves the index
+    // clean for the next draw, which succeeds and keeps the observed steps.
+    auto complete = std::make_unique<JointSet>();
+    ASSERT_EQ(testing::SampleCorridor(world, kProfile, 1, 8, 3, {}, *complete), Status::kOk);
+    std::vector<Step> impossible(set->Trajectory(0).begin(), set->Trajectory(0).end());
+    impossible[1] = Step{impossible[0].state == 2 ? 12 : 2, impossible[1].action};  // a jump
+    const std::array<std::span<const Step>, 2> bad{impossible, complete->Trajectory(1)};
+    problem.parts = bad;
+    EXPECT_EQ(DrawAgentPath(problem, 0, paths, rng, out), Status::kNumericalFailure);
+    bool clean = true;
+    for (const std::int32_t x : paths.index) clean = clean && x == -1;
+    EXPECT_TRUE(clean);
+    const std::array<std::span<const Step>, 2> good{set->Trajectory(0), complete->Trajectory(1)};
+    problem.parts = good;
+    ASSERT_EQ(DrawAgentPath(problem, 0, paths, rng, out), Status::kOk);
+    for (std::size_t t = 0; t < out.size(); ++t) {
+      if (good[0][t].state_observed()) {
+        EXPECT_EQ(out[t].state, good[0][t].state) << t;
+      }
+    }
+    for (const std::int32_t x : paths.index) clean = clean && x == -1;
+    EXPECT_TRUE(clean);
+    // Storage sized for another interaction length is refused.
+    JointPathWorkspace other;
+    testing::ArenaBuffer other_room(JointPathWorkspace::Bytes(2, testing::kCorridorStates, 3, 3, 8));
+    ASSERT_EQ(other.Create(other_room.arena, 2, testing::kCorridorStates, 3, 3, 8), Status::kOk);
+    EXPECT_EQ(DrawAgentPath(problem, 0, other, rng, out), Status::kCapacityExceeded);
   }
   EXPECT_EQ(JointChainCodes(2, 16, 2), std::size_t{16 * 16 * 3 * 3 * 2});
   EXPECT_EQ(JointChainCodes(3, 16, 2), std::size_t{16 * 16 * 16 * 27 * 8});
@@ -653,6 +692,9 @@ TEST(MultiAgentEStep, OnLongLogsWholePartDrawsReachTheExactCountsWhereBlockedGib
       EXPECT_LT(paths_error, 0.05);
       EXPECT_GT(blocked_error, 3.0 * paths_error);
       EXPECT_GT(proposed_error, 3.0 * paths_error);
+      // Proposals drawn without the interaction are refused here (a move that accepted
+      // everything would not be Metropolis-Hastings).
+      EXPECT_LT(2 * proposed.summary.accepted, proposed.summary.proposals);
     }
     if (hidden_interaction || calm >= 0) continue;
     calm = j;

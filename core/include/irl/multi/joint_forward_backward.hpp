@@ -305,13 +305,14 @@ inline void ForEachSuccessor(const JointForwardBackwardProblem& p, JointSuccesso
 /// visit(agent, t, own, engaged) once for each agent's step t, from the last step back to the
 /// first: own[s A + a] is the posterior probability that the agent was in s, took a and was
 /// not interacting, engaged[s] that it was in s and interacting. *log_likelihood is
-/// log Pr(Y), the probability of the observations under the model. Fails with kInvalidArgument
+/// log Pr(Y), the probability of the observations under the model; with `smooth` false only the
+/// forward pass runs (log Pr(Y), no marginals). Fails with kInvalidArgument
 /// on sizes, kCapacityExceeded when the parts are longer than the workspace's horizon or the
 /// codes more than its, kNumericalFailure when the observations have probability 0.
 /// O(H codes prod_i successors_i (N^2 + A)).
 template <class Visit>
 [[nodiscard]] Status JointForwardBackward(const JointForwardBackwardProblem& p, JointForwardBackwardWorkspace& w,
-                                          double* log_likelihood, Visit&& visit) {
+                                          double* log_likelihood, Visit&& visit, bool smooth = true) {
   *log_likelihood = 0.0;
   if (p.model == nullptr) return Status::kInvalidArgument;
   const auto n = static_cast<std::size_t>(p.model->agents);
@@ -331,7 +332,8 @@ template <class Visit>
   std::size_t horizon = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (p.mdps[i].num_states() != states || p.mdps[i].num_actions() != actions ||
-        p.policies[i].size() != p.mdps[i].sizes.rows() || p.parts[i].empty()) {
+        p.policies[i].size() != p.mdps[i].sizes.rows() || p.parts[i].empty() || p.profile[i] < 0 ||
+        p.profile[i] >= p.model->strategies()) {
       return Status::kInvalidArgument;
     }
     for (const Step& y : p.parts[i]) {
@@ -344,6 +346,9 @@ template <class Visit>
   }
   const std::size_t codes = JointChainCodes(p.model->agents, states, p.model->length);
   if (horizon > static_cast<std::size_t>(w.horizon) || codes == 0 || codes > w.codes) return Status::kCapacityExceeded;
+  if (w.forward.size() < (horizon + 1) * codes || w.backward.size() < 2 * codes || w.scale.size() < horizon + 1) {
+    return Status::kCapacityExceeded;
+  }
   const detail::JointCoder coder{n, s_count, static_cast<std::size_t>(p.model->length) + 1,
                                  n * (n - 1) / 2};
   auto alpha = [&](std::size_t t) { return w.forward.subspan(t * codes, codes); };
@@ -402,6 +407,7 @@ template <class Visit>
     }
   }
   *log_likelihood = log_total;
+  if (!smooth) return Status::kOk;
 
   // Backward, with the marginals of each step as it is reached.
   std::span<double> after = w.backward.subspan(0, codes);
@@ -471,6 +477,9 @@ struct JointPathWorkspace {
   std::size_t per_step = 0;
   int horizon = 0;
   int agents = 0;
+  std::int32_t states = 0;
+  std::int32_t actions = 0;
+  std::int32_t length = 0;  ///< the interaction length it was sized for
 
   /// Codes a step can hold when every agent but one is clamped: S (L + 1)^N 2^(N (N - 1) / 2),
   /// the codes of JointChainCodes over S^(N - 1).
@@ -492,27 +501,37 @@ struct JointPathWorkspace {
            ArenaBytes<std::int32_t>(codes > 0 ? codes : 1) + ArenaBytes<double>(per > a ? per : a) +
            ArenaBytes<std::uint32_t>(per > a ? per : a) + JointSuccessorScratch::Bytes(n, s, a);
   }
-  [[nodiscard]] Status Create(Arena& arena, int agents_, std::int32_t states, std::int32_t actions, std::int32_t length,
-                              int horizon_) {
-    const std::size_t all = JointChainCodes(agents_, states, length);
-    if (all == 0 || all > 0xFFFFFFFFu || actions < 1 || horizon_ < 1) return Status::kInvalidArgument;
+  /// Fails with kInvalidArgument on sizes, kCapacityExceeded when the codes do not fit 32 bits
+  /// or the entries an int32 index, or the arena is too small.
+  [[nodiscard]] Status Create(Arena& arena, int agents_, std::int32_t states_, std::int32_t actions_,
+                              std::int32_t length_, int horizon_) {
+    if (agents_ < 2 || agents_ > kMaxAgents || states_ < 1 || actions_ < 1 || length_ < 1 || horizon_ < 1) {
+      return Status::kInvalidArgument;
+    }
+    const std::size_t all = JointChainCodes(agents_, states_, length_);
+    if (all == 0 || all > 0xFFFFFFFFu) return Status::kCapacityExceeded;
     const auto n = static_cast<std::size_t>(agents_);
     const auto h = static_cast<std::size_t>(horizon_) + 1;
-    per_step = PerStep(agents_, states, length);
+    per_step = PerStep(agents_, states_, length_);
+    if (per_step > static_cast<std::size_t>(0x7FFFFFFF) / h) return Status::kCapacityExceeded;
     entries = h * per_step;
     code = arena.Allocate<std::uint32_t>(entries);
     alpha = arena.Allocate<double>(entries);
     begin = arena.Allocate<std::size_t>(h + 1);
     index = arena.Allocate<std::int32_t>(all);
-    const std::size_t draw = per_step > static_cast<std::size_t>(actions) ? per_step : static_cast<std::size_t>(actions);
+    const auto a = static_cast<std::size_t>(actions_);
+    const std::size_t draw = per_step > a ? per_step : a;
     weights = arena.Allocate<double>(draw);
     thresholds = arena.Allocate<std::uint32_t>(draw);
-    lists.Create(arena, n, static_cast<std::size_t>(states), static_cast<std::size_t>(actions));
+    lists.Create(arena, n, static_cast<std::size_t>(states_), a);
     if (arena.failed()) return Status::kCapacityExceeded;
     for (std::int32_t& x : index) x = -1;
     codes = all;
     horizon = horizon_;
     agents = agents_;
+    states = states_;
+    actions = actions_;
+    length = length_;
     return Status::kOk;
   }
 };
@@ -554,11 +573,13 @@ struct JointPathWorkspace {
     }
     horizon = p.parts[i].size() > horizon ? p.parts[i].size() : horizon;
   }
-  const std::size_t codes = JointChainCodes(p.model->agents, states, p.model->length);
-  if (horizon > static_cast<std::size_t>(w.horizon) || codes == 0 || codes != w.codes ||
-      w.lists.next_action.size() < n * s_count * a_count) {
-    return Status::kCapacityExceeded;
+  if (!p.candidates.empty() && p.candidates.size() != n * s_count) return Status::kInvalidArgument;
+  for (const std::int32_t k : p.profile) {
+    if (k < 0 || k >= p.model->strategies()) return Status::kInvalidArgument;
   }
+  if (w.states != states || w.actions != actions || w.length != p.model->length) return Status::kCapacityExceeded;
+  const std::size_t codes = JointChainCodes(p.model->agents, states, p.model->length);
+  if (horizon > static_cast<std::size_t>(w.horizon) || codes == 0 || codes != w.codes) return Status::kCapacityExceeded;
   const detail::JointCoder coder{n, s_count, static_cast<std::size_t>(p.model->length) + 1, n * (n - 1) / 2};
   std::size_t counts[kMaxAgents];
   std::size_t used = 0;  // entries filled

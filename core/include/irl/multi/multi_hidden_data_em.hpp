@@ -765,7 +765,7 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
         problem.profile = learned ? options.equilibria.subspan(e * n, n) : options.equilibrium;
         double log_ye = 0.0;
         if (learned) {
-          const Status s = JointForwardBackward(problem, w.forward_backward, &log_ye, nothing);
+          const Status s = JointForwardBackward(problem, w.forward_backward, &log_ye, nothing, false);
           if (s == Status::kNumericalFailure) {
             log_ye = -kInfinity;
           } else {
@@ -1059,6 +1059,10 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
   }
   if (options.gibbs.sampler == JointSampler::kMultiStepBlocked && options.gibbs.block_length > kMaxAgents) {
     return Status::kInvalidOptions;
+  }
+  if (options.e_step == JointEStep::kGibbs && options.gibbs.sampler == JointSampler::kAgentPaths &&
+      w.capacity.interaction_length != model.length) {
+    return Status::kCapacityExceeded;  // the paths' storage is sized for the model's interaction length
   }
   for (const std::int32_t k : learned ? options.equilibria : options.equilibrium) {
     if (k < 0 || k >= model.strategies()) return Status::kInvalidArgument;
