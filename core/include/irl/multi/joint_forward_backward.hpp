@@ -25,6 +25,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "irl/core/arena.hpp"
@@ -38,10 +39,10 @@
 namespace irl {
 
 /// Codes of the joint chain per step for `agents` agents, `states` states and interactions of
-/// `length` steps: S^N (L + 1)^N 2^(N (N - 1) / 2); 0 when that exceeds `limit` (or the
-/// arguments are out of range).
+/// `length` steps: S^N (L + 1)^N 2^(N (N - 1) / 2); 0 when that exceeds `limit` (by default,
+/// what std::size_t holds) or the arguments are out of range.
 [[nodiscard]] constexpr std::size_t JointChainCodes(int agents, std::int32_t states, std::int32_t length,
-                                                    std::size_t limit = std::size_t{1} << 40) {
+                                                    std::size_t limit = std::numeric_limits<std::size_t>::max()) {
   if (agents < 2 || agents > kMaxAgents || states < 1 || length < 1) return 0;
   std::size_t total = 1;
   auto times = [&](std::size_t f) {
@@ -175,7 +176,7 @@ struct JointCoder {
 inline bool StateAllowed(const JointForwardBackwardProblem& p, std::size_t i, std::size_t t, std::int32_t s) {
   const Step& y = p.parts[i][t];
   if (y.state_observed()) return s == y.state;
-  return p.candidates.empty() || p.candidates[i * p.mdps[i].sizes.states + static_cast<std::size_t>(s)] != 0;
+  return p.candidates.empty() || p.candidates[i * static_cast<std::size_t>(p.mdps[i].sizes.states) + static_cast<std::size_t>(s)] != 0;
 }
 
 /// Pr(a | s, k) of agent i at step t (0 where the observed action differs or a is not applicable).
@@ -509,7 +510,10 @@ struct JointPathWorkspace {
       return Status::kInvalidArgument;
     }
     const std::size_t all = JointChainCodes(agents_, states_, length_);
-    if (all == 0 || all > 0xFFFFFFFFu) return Status::kCapacityExceeded;
+    // The codes are kept as 32-bit integers.
+    if (all == 0 || JointChainCodes(agents_, states_, length_, std::size_t{0xFFFFFFFFu}) == 0) {
+      return Status::kCapacityExceeded;
+    }
     const auto n = static_cast<std::size_t>(agents_);
     const auto h = static_cast<std::size_t>(horizon_) + 1;
     per_step = PerStep(agents_, states_, length_);

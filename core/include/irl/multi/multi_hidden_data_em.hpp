@@ -720,6 +720,24 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
     return x > y ? x + Log(1.0 + Exp(y - x)) : y + Log(1.0 + Exp(x - y));
   };
 
+  // Pr(e | Y) proportional to prod_j Pr(Y_j | e) from w.equilibrium_log (J x E), and log Pr(Y)
+  // under the uniform prior on e (the exact E-steps).
+  auto equilibrium_posterior = [&]() {
+    double largest = -kInfinity;
+    for (std::size_t e = 0; e < profiles; ++e) {
+      double total = 0.0;
+      for (std::size_t j = 0; j < joint; ++j) total += w.equilibrium_log[j * profiles + e];
+      w.log_weights[e] = total;
+      largest = total > largest ? total : largest;
+    }
+    if (largest == -kInfinity) return Status::kNumericalFailure;
+    double norm = 0.0;
+    for (std::size_t e = 0; e < profiles; ++e) norm += Exp(w.log_weights[e] - largest);
+    for (std::size_t e = 0; e < profiles; ++e) w.posterior[e] = Exp(w.log_weights[e] - largest) / norm;
+    sum.log_likelihood = largest + Log(norm) - Log(static_cast<double>(profiles));
+    return Status::kOk;
+  };
+
   if (options.e_step == JointEStep::kForwardBackward) {
     // The exact posterior of each joint trajectory by the multi-agent forward-backward; with the
     // equilibrium learned, first log Pr(Y_j | e) for every (j, e), then the smoothing under each
@@ -782,18 +800,7 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
       w.posterior[0] = 1.0;
       return Status::kOk;
     }
-    double largest = -kInfinity;
-    for (std::size_t e = 0; e < profiles; ++e) {
-      double total = 0.0;
-      for (std::size_t j = 0; j < joint; ++j) total += w.equilibrium_log[j * profiles + e];
-      w.log_weights[e] = total;
-      largest = total > largest ? total : largest;
-    }
-    if (largest == -kInfinity) return Status::kNumericalFailure;
-    double norm = 0.0;
-    for (std::size_t e = 0; e < profiles; ++e) norm += Exp(w.log_weights[e] - largest);
-    for (std::size_t e = 0; e < profiles; ++e) w.posterior[e] = Exp(w.log_weights[e] - largest) / norm;
-    sum.log_likelihood = largest + Log(norm) - Log(static_cast<double>(profiles));
+    IRL_RETURN_IF_ERROR(equilibrium_posterior());
     for (std::size_t j = 0; j < joint; ++j) {
       JointChain c;
       make_chain(j, c);
@@ -813,18 +820,7 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
     for (int pass = 0; pass < 2; ++pass) {
       if (pass == 1) {
         // The posterior of e from the per-trajectory likelihoods of pass 0.
-        double largest = -kInfinity;
-        for (std::size_t e = 0; e < profiles; ++e) {
-          double total = 0.0;
-          for (std::size_t j = 0; j < joint; ++j) total += w.equilibrium_log[j * profiles + e];
-          w.log_weights[e] = total;
-          largest = total > largest ? total : largest;
-        }
-        if (largest == -kInfinity) return Status::kNumericalFailure;
-        double norm = 0.0;
-        for (std::size_t e = 0; e < profiles; ++e) norm += Exp(w.log_weights[e] - largest);
-        for (std::size_t e = 0; e < profiles; ++e) w.posterior[e] = Exp(w.log_weights[e] - largest) / norm;
-        sum.log_likelihood = largest + Log(norm) - Log(static_cast<double>(profiles));
+        IRL_RETURN_IF_ERROR(equilibrium_posterior());
       }
       for (std::size_t j = 0; j < joint; ++j) {
         JointChain c;
