@@ -49,6 +49,15 @@ std::vector<std::vector<double>> SoftPolicies(const CorridorWorld& world, double
   return out;
 }
 
+/// SoftPolicies, with each agent's sampler prepared to draw from them (empty on a failure).
+std::vector<std::vector<double>> SoftExperts(CorridorWorld& world, double scale) {
+  auto policies = SoftPolicies(world, scale);
+  for (std::size_t i = 0; i < policies.size(); ++i) {
+    if (PrepareSampling(world.mdps[i], policies[i], {}, world.samplers[i]) != Status::kOk) return {};
+  }
+  return policies;
+}
+
 struct EStepResult {
   Status status = Status::kOk;
   std::vector<double> counts;  // both agents' feature counts, agent 0's first
@@ -95,18 +104,13 @@ double MaxDifference(const std::vector<double>& a, const std::vector<double>& b)
 TEST(MultiAgentEStep, EverySamplerAgreesWithTheExactEStepAndTheMovesMatter) {
   CorridorWorld world;
   ASSERT_TRUE(world.ok);
-  const auto policies = SoftPolicies(world, 0.3);
+  const auto policies = SoftExperts(world, 0.3);
   ASSERT_EQ(policies.size(), 2u);
   // One joint trajectory of 10 steps from the erratic experts with cells 3 to 5, where they
   // meet, hidden: the first seed whose trajectory has 4 hidden steps in all (18^4 = 104976
   // completions) in which the agents interact.
   auto set = std::make_unique<JointSet>();
   const std::array<int, 3> hidden{3, 4, 5};
-  for (int i = 0; i < 2; ++i) {
-    ASSERT_EQ(PrepareSampling(world.mdps[static_cast<std::size_t>(i)], policies[static_cast<std::size_t>(i)], {},
-                              world.samplers[static_cast<std::size_t>(i)]),
-              Status::kOk);
-  }
   int hidden_steps = 0;
   std::uint64_t seed = 0;
   std::vector<std::uint8_t> flags;
@@ -316,12 +320,8 @@ TEST(MultiAgentEStep, TheSampledEquilibriumPosteriorIsTheExactOne) {
   // frequency of each equilibrium against the exact posterior.
   CorridorWorld world;
   ASSERT_TRUE(world.ok);
-  const auto policies = SoftPolicies(world, 0.3);
-  for (int i = 0; i < 2; ++i) {
-    ASSERT_EQ(PrepareSampling(world.mdps[static_cast<std::size_t>(i)], policies[static_cast<std::size_t>(i)], {},
-                              world.samplers[static_cast<std::size_t>(i)]),
-              Status::kOk);
-  }
+  const auto policies = SoftExperts(world, 0.3);
+  ASSERT_EQ(policies.size(), 2u);
   auto set = std::make_unique<JointSet>();
   const std::array<int, 3> hidden{3, 4, 5};
   ASSERT_EQ(testing::SampleCorridor(world, kProfile, 1, 10, 48, hidden, *set), Status::kOk);
@@ -439,13 +439,8 @@ TEST(MultiAgentEStep, ForwardBackwardIsTheEnumerationsPosterior) {
     ASSERT_TRUE(world.ok);
     // The terminal state pays little, so experts of the full reward would avoid it: with it,
     // experts closer to random walkers.
-    const auto policies = SoftPolicies(world, terminal < 0 ? 0.3 : 0.05);
+    const auto policies = SoftExperts(world, terminal < 0 ? 0.3 : 0.05);
     ASSERT_EQ(policies.size(), 2u);
-    for (int i = 0; i < 2; ++i) {
-      ASSERT_EQ(PrepareSampling(world.mdps[static_cast<std::size_t>(i)], policies[static_cast<std::size_t>(i)], {},
-                                world.samplers[static_cast<std::size_t>(i)]),
-                Status::kOk);
-    }
     // The first seed whose two 12-step joint trajectories have 2 or 3 and 2 to 4 hidden
     // agent-steps (the first gets one more below),
     // an interaction at a hidden step, and (with the terminal state) an episode that ended.
@@ -623,12 +618,8 @@ TEST(MultiAgentEStep, OnLongLogsWholePartDrawsReachTheExactCountsWhereBlockedGib
   // agent (kAgentPaths) move in both cases.
   CorridorWorld world;
   ASSERT_TRUE(world.ok);
-  const auto policies = SoftPolicies(world, 0.3);
-  for (int i = 0; i < 2; ++i) {
-    ASSERT_EQ(PrepareSampling(world.mdps[static_cast<std::size_t>(i)], policies[static_cast<std::size_t>(i)], {},
-                              world.samplers[static_cast<std::size_t>(i)]),
-              Status::kOk);
-  }
+  const auto policies = SoftExperts(world, 0.3);
+  ASSERT_EQ(policies.size(), 2u);
   auto complete = std::make_unique<JointSet>();
   auto set = std::make_unique<JointSet>();
   const std::array<int, 3> hidden{3, 4, 5};
