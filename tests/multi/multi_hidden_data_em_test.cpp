@@ -58,6 +58,15 @@ std::vector<std::vector<double>> SoftExperts(CorridorWorld& world, double scale)
   return policies;
 }
 
+/// The N x S candidate mask of both agents: states [first, end) may complete a hidden step.
+std::vector<std::uint8_t> HiddenStates(int first, int end) {
+  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
+  for (int i = 0; i < 2; ++i) {
+    for (int st = first; st < end; ++st) mask[static_cast<std::size_t>(i * testing::kCorridorStates + st)] = 1;
+  }
+  return mask;
+}
+
 struct EStepResult {
   Status status = Status::kOk;
   std::vector<double> counts;  // both agents' feature counts, agent 0's first
@@ -129,10 +138,7 @@ TEST(MultiAgentEStep, EverySamplerAgreesWithTheExactEStepAndTheMovesMatter) {
       for (const Step& x : set->Trajectory(k)) hidden_steps += x.state_observed() ? 0 : 1;
     }
   }
-  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
-  for (int i = 0; i < 2; ++i) {
-    for (int s = 6; s < 12; ++s) mask[static_cast<std::size_t>(i * testing::kCorridorStates + s)] = 1;
-  }
+  const std::vector<std::uint8_t> mask = HiddenStates(6, 12);
   MultiHiddenDataEmOptions options;
   options.hidden_candidates = mask;
   options.e_step = JointEStep::kEnumeration;
@@ -325,10 +331,7 @@ TEST(MultiAgentEStep, TheSampledEquilibriumPosteriorIsTheExactOne) {
   auto set = std::make_unique<JointSet>();
   const std::array<int, 3> hidden{3, 4, 5};
   ASSERT_EQ(testing::SampleCorridor(world, kProfile, 1, 10, 48, hidden, *set), Status::kOk);
-  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
-  for (int i = 0; i < 2; ++i) {
-    for (int st = 6; st < 12; ++st) mask[static_cast<std::size_t>(i * testing::kCorridorStates + st)] = 1;
-  }
+  const std::vector<std::uint8_t> mask = HiddenStates(6, 12);
   const MdpSizes z = world.mdps[0].sizes;
   const std::array<MdpSizes, 2> sizes{z, z};
   MultiHiddenDataEmCapacity c;
@@ -429,10 +432,7 @@ TEST(MultiAgentEStep, ForwardBackwardIsTheEnumerationsPosterior) {
   // soft experts, an interaction while hidden, a log that starts mid-way (hidden first state),
   // parts of unequal length, episodes that end in a terminal state, the equilibrium given or
   // learned among the five.
-  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
-  for (int i = 0; i < 2; ++i) {
-    for (int st = 6; st < 10; ++st) mask[static_cast<std::size_t>(i * testing::kCorridorStates + st)] = 1;
-  }
+  const std::vector<std::uint8_t> mask = HiddenStates(6, 10);
   const std::array<int, 2> hidden{3, 4};
   for (const int terminal : {-1, 7}) {
     CorridorWorld world(2, testing::kSuccess, terminal);
@@ -627,10 +627,7 @@ TEST(MultiAgentEStep, OnLongLogsWholePartDrawsReachTheExactCountsWhereBlockedGib
   ASSERT_EQ(testing::SampleCorridor(world, kProfile, 3, 40, 11, hidden, *set), Status::kOk);
   std::vector<std::uint8_t> flags(static_cast<std::size_t>(complete->total_steps()), 0);
   ASSERT_EQ(MarkObservedInteractions(world.model(), *complete, flags), Status::kOk);
-  std::vector<std::uint8_t> mask(2 * testing::kCorridorStates, 0);
-  for (int i = 0; i < 2; ++i) {
-    for (int st = 6; st < 12; ++st) mask[static_cast<std::size_t>(i * testing::kCorridorStates + st)] = 1;
-  }
+  const std::vector<std::uint8_t> mask = HiddenStates(6, 12);
   int total_hidden = 0;
   int calm = -1;     // a joint trajectory with no interaction at a hidden step
   int tangled = -1;  // one with such a step
