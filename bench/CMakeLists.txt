@@ -23,3 +23,6 @@ add_subdirectory(experiments)
 # mIRL*+Int on the patrol map, through the experiments' trial (bench/experiments).
 irl_add_benchmark(multi_benchmark learning/multi_benchmark.cpp)
 target_link_libraries(multi_benchmark PRIVATE irl_experiments)
+# The patrol observer's decision (learn, predict, plan) through the host layer's attempt.
+irl_add_benchmark(patrol_benchmark learning/patrol_benchmark.cpp)
+target_link_libraries(patrol_benchmark PRIVATE irl_host)

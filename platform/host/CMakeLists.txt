@@ -30,11 +30,12 @@ add_library(irl_host STATIC
   src/io_transition_features.cpp
   src/ceres_feature_solver.cpp
   src/sparse_evaluation.cpp
+  src/patrol.cpp
 )
 add_library(irl::host ALIAS irl_host)
 target_include_directories(irl_host PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(irl_host PUBLIC irl_platform Threads::Threads PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen Ceres::ceres)
+target_link_libraries(irl_host PUBLIC irl_platform irl_domains Threads::Threads PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen Ceres::ceres)
 target_compile_options(irl_host PRIVATE ${IRL_WARNINGS} -Werror)
 set_target_properties(irl_host PROPERTIES EXPORT_NAME host)

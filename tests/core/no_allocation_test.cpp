@@ -577,6 +577,67 @@ void RunDomains() {
         "ScoreRobotSortingPolicy");
   Check(SimulateRobotSorting(robot.view(), robot_policy, kBallsPerType, rng, &score) == Status::kOk,
         "SimulateRobotSorting");
+
+  // The patrol task: the patrollers' run, the observer's forecasts, plans and one attempt.
+  {
+    constexpr std::int32_t kTaskHorizon = 60;
+    constexpr std::int32_t kSteps = 301;
+    static const PatrolViewTable views(kPatrolSmallTask);
+    static FixedArena<2 * SamplingWorkspace::Bytes(PatrolOptions::sizes()) + ValueIterationWorkspace::Bytes(kPatrolStates) +
+                      PatrolObserverWorkspace::Bytes(PatrolOptions::sizes(), 2, kPatrolSmallTask, kTaskHorizon)>
+        memory;
+    static double reward[kPatrolStates * kPatrolActions];
+    static double values[kPatrolStates];
+    static std::int32_t optimal[kPatrolStates];
+    static double policy[kPatrolStates * kPatrolActions];
+    static SamplingWorkspace samplers[2];
+    static MdpView mdps[2];
+    static std::int32_t states[2 * kSteps];
+    static std::int32_t actions[2 * kSteps];
+    static FixedTrajectories<2, 2 * kSteps> seen;
+    static PatrolObserverWorkspace observer;
+    static PatrolAttemptOutcome outcome;
+    static const PatrolInteraction game;
+    static const std::int32_t profile[2] = {PatrolInteraction::kSidestep, PatrolInteraction::kStop};
+    const InteractionModel model = game.model(2);
+    ValueIterationWorkspace patrol_vi;
+    Check(patrol_vi.Create(memory.arena(), kPatrolStates) == Status::kOk, "ValueIterationWorkspace::Create");
+    Check(ComputeReward(patrol.view(), patrol_weights, reward) == Status::kOk &&
+              SolveValueIteration(patrol.view(), reward, {}, patrol_vi, values, optimal, nullptr) == Status::kOk &&
+              DeterministicToStochastic(patrol.view(), optimal, policy) == Status::kOk,
+          "the patrollers' policy");
+    for (int i = 0; i < 2; ++i) {
+      mdps[i] = patrol.view();
+      Check(samplers[i].Create(memory.arena(), patrol.view().sizes) == Status::kOk &&
+                PrepareSampling(patrol.view(), policy, {}, samplers[i]) == Status::kOk,
+            "PrepareSampling");
+    }
+    const JointAgents agents{mdps, samplers, profile};
+    const PatrolMissionView mission{2, kSteps, states, actions};
+    Rng patrol_rng(3);
+    Check(SimulatePatrolMission(model, agents, 20, patrol_rng, mission) == Status::kOk, "SimulatePatrolMission");
+    Check(observer.Create(memory.arena(), patrol.view().sizes, 2, kPatrolSmallTask, kTaskHorizon) == Status::kOk,
+          "PatrolObserverWorkspace::Create");
+    PatrolAttemptOptions options;
+    options.observe_steps = 60;
+    options.limit_steps = 300;
+    options.rollouts = 8;
+    const auto learn = [&](const TrajectoryStorage&, std::span<const std::uint8_t>, double, PatrolLearned& learned) {
+      for (std::size_t f = 0; f < learned.weights.size(); ++f) learned.weights[f] = patrol_weights[f % kPatrolFeatures];
+      learned.profile[0] = profile[0];
+      learned.profile[1] = profile[1];
+      learned.interactions = true;
+      return Status::kOk;
+    };
+    Check(RunPatrolAttempt(kPatrolSmallTask, views, model, mdps, mission, 0.5, options, learn, [] { return 0.0; },
+                           patrol_rng, observer, seen, outcome) == Status::kOk &&
+              outcome.plans >= 1,
+          "RunPatrolAttempt");
+    options.random_start = true;
+    Check(RunPatrolAttempt(kPatrolSmallTask, views, model, mdps, mission, 0.5, options, learn, [] { return 0.0; },
+                           patrol_rng, observer, seen, outcome) == Status::kOk,
+          "RunPatrolAttempt (random start)");
+  }
 }
 
 // Several interacting experts (irl/multi): the game's equilibria, joint sampling and projection,

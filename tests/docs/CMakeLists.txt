@@ -36,3 +36,9 @@ if(IRL_BUILD_BENCHMARKS)
             "--setup=bash ${PROJECT_SOURCE_DIR}/scripts/demo-steps build/host-release/tools/irl build/demo")
   set_tests_properties(docs_readme_commands_run PROPERTIES LABELS docs TIMEOUT 600)
 endif()
+
+# docs/patrol.md: its `$ irl patrol` commands (with --no-clock, so the same on every machine).
+add_test(NAME docs_patrol_commands_print_what_it_shows
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_commands.py ${PROJECT_SOURCE_DIR}/docs/patrol.md
+          ${CMAKE_CURRENT_BINARY_DIR}/patrol_scratch --path $<TARGET_FILE_DIR:irl> --min 3)
+set_tests_properties(docs_patrol_commands_print_what_it_shows PROPERTIES LABELS docs)

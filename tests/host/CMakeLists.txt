@@ -41,3 +41,5 @@ add_dependencies(irl_host_lbfgs_test irl)
 
 # The exact transition-feature program on Ceres against the core's solver.
 irl_add_test(NAME irl_host_ceres_feature_test SOURCES ceres_feature_solver_test.cpp LIBS irl_host irl_domains)
+
+irl_add_test(NAME irl_host_patrol_test SOURCES patrol_attempt_test.cpp LIBS irl_host irl_domains)

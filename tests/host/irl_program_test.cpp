@@ -466,7 +466,7 @@ TEST_F(IrlProgram, BadInputOfEveryKindGivesStatusTwoAndOneLine) {
   Write(dir_ / "edge.json", "{\"weights\": [1.7e308, 0, 0]}");
   const std::map<std::string, std::string> cases = {
       {"", "irl: A subcommand is required (see irl --help)"},
-      {"teach", "irl: unknown subcommand \"teach\"; expected solve, sample, evaluate, learn, learn-transitions or example (see irl --help)"},
+      {"teach", "irl: unknown subcommand \"teach\"; expected solve, sample, evaluate, learn, learn-transitions, example or patrol (see irl --help)"},
       {"learn --mdp ex/mdp.json --demos demos.csv --algorithm magic",
        "irl: --algorithm: magic not in {maxent,maxent-drop,irl-star,hdem-enumerate,hdem-exact,hdem-gibbs,"
        "hdem-blocked,hdem-blocked-3,mirl-star,mirl-star-ne,mirl-star-int,mhdem-enumerate,mhdem-exact,mhdem-gibbs,mhdem-blocked,"
@@ -915,6 +915,72 @@ TEST_F(IrlProgram, JointLearningRefusesWhatDoesNotFit) {
   ExpectBadInput(std::string(kJointLearn) + " --mdp ex/patrol_mdp.json --mdp ex/patrol_mdp.json --algorithm mirl-star",
                  "irl: --mdp: 3 given; ex/patrol_interaction.json has 2 agents (give one --mdp for all, or one per "
                  "agent)");
+}
+
+TEST_F(IrlProgram, PatrolRunsOneAttemptAndPrintsItsSummary) {
+  const nlohmann::json known =
+      nlohmann::json::parse(Ok("patrol --map small --method known-policy --seed 3 --rollouts 64 --no-clock --quiet"));
+  EXPECT_EQ(known["goal_reached"], true);
+  EXPECT_EQ(known["detected"], false);
+  EXPECT_EQ(known["timed_out"], false);
+  EXPECT_EQ(known["lba"], 1.0);
+  EXPECT_EQ(known["learning_seconds"], 0.0);
+  EXPECT_EQ(known["equilibrium"], (std::vector<int>{0, 4}));
+  ASSERT_EQ(known["weights"].size(), 2u);
+  EXPECT_EQ(known["weights"][0].size(), 16u);
+  // The walk ends in the goal room east of the centre, 2 s a step after the departure.
+  ASSERT_FALSE(known["path"].empty());
+  EXPECT_EQ(known["path"].back(), (std::vector<int>{1, 0}));
+  EXPECT_EQ(known["mission_seconds"], 2.0 * known["end_step"].get<double>());
+  EXPECT_EQ(known["end_step"].get<int>() - known["start_step"].get<int>(), static_cast<int>(known["path"].size()));
+
+  // A learner, on the real clock: its time is measured and charged.
+  const nlohmann::json learned =
+      nlohmann::json::parse(Ok("patrol --method mirl-star-int --observe 120 --observability 0.5 --seed 7 --quiet"));
+  EXPECT_GT(learned["learning_seconds"].get<double>(), 0.0);
+  EXPECT_EQ(learned["learning_mission_seconds"], learned["learning_seconds"]);
+  EXPECT_GT(learned["lba"].get<double>(), 0.5);
+  EXPECT_EQ(learned["goal_reached"].get<int>() + learned["detected"].get<int>() + learned["timed_out"].get<int>(), 1);
+
+  ExpectBadInput("patrol --method foo", "irl: --method foo: the methods are known-policy, random, mirl-star, "
+                                        "mirl-star-ne, mirl-star-int");
+  ExpectBadInput("patrol --map large", "irl: --map large: the maps are: small");
+  ExpectBadInput("patrol --observe 1300 --method random",
+                 "irl: --observe 1300: the observation must end before the time limit (1200 s)");
+}
+
+TEST_F(IrlProgram, PatrolTrialsAppendOneRowEachAndResume) {
+  const std::string trials = "patrol --method known-policy --rollouts 16 --no-clock --seed 1 --quiet --csv ex/t.csv";
+  const nlohmann::json first = nlohmann::json::parse(Ok(trials + " --trials 3"));
+  EXPECT_EQ(first["attempts"], 3);
+  EXPECT_EQ(first["resumed"], 0);
+  EXPECT_EQ(first["goal_reached"].get<int>() + first["detected"].get<int>() + first["timed_out"].get<int>(), 3);
+  const std::string rows = Slurp(dir_ / "ex" / "t.csv");
+  EXPECT_EQ(Lines(rows), 4);
+  EXPECT_EQ(rows.substr(0, rows.find('\n')),
+            "map,method,observe_seconds,observability,rollouts,horizon,cpu_scale,time_limit,seed,goal_reached,detected,"
+            "timed_out,mission_seconds,learning_seconds,planning_seconds,lba,start_step,end_step,equilibrium");
+  // Five asked for: the three done are read back, two are run and appended.
+  const nlohmann::json more = nlohmann::json::parse(Ok(trials + " --trials 5"));
+  EXPECT_EQ(more["attempts"], 5);
+  EXPECT_EQ(more["resumed"], 3);
+  const std::string after = Slurp(dir_ / "ex" / "t.csv");
+  EXPECT_EQ(Lines(after), 6);
+  EXPECT_EQ(after.substr(0, rows.size()), rows);
+  // The same seeds one at a time give the same outcomes as the rows.
+  for (int seed = 1; seed <= 5; ++seed) {
+    const nlohmann::json one = nlohmann::json::parse(
+        Ok("patrol --method known-policy --rollouts 16 --no-clock --quiet --seed " + std::to_string(seed)));
+    const std::string tag = ",1200.0," + std::to_string(seed) + "," + (one["goal_reached"] == true ? "1" : "0") + "," +
+                            (one["detected"] == true ? "1" : "0") + ",";
+    EXPECT_NE(after.find(tag), std::string::npos) << tag;
+  }
+  ExpectBadInput("patrol --method random --no-clock --seed 1 --quiet --csv ex/t.csv --trials 2",
+                 "irl: ex/t.csv:2: written with other settings (" + after.substr(after.find('\n') + 1, 60) +
+                     "...); resume with the same --map, --method, --observe, --observability, --rollouts, --horizon, "
+                 "--cpu-scale and --time-limit, or write to another file");
+  ExpectBadInput("patrol --method random --trials 2", "irl: --trials: give --csv FILE for the attempts (one row each, resumable)");
+  ExpectBadInput("patrol --method random --csv ex/u.csv", "irl: --csv: only with --trials");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -23,6 +24,7 @@
 #include "irl/host/io.hpp"
 #include "irl/host/learners.hpp"
 #include "irl/host/lbfgs_m_step.hpp"
+#include "irl/host/patrol.hpp"
 #include "irl/host/result.hpp"
 #include "irl/host/thread_pool.hpp"
 #include "irl/domains/patrol.hpp"
@@ -1266,6 +1268,237 @@ void RunLearnJoint(const LearnOptions& options) {
   progress.Summary(options.algorithm + " " + TerminationName(summary.optimizer.termination) + " after " +
                    std::to_string(summary.optimizer.iterations) + " iterations in " +
                    Number(std::round(seconds * 1000.0) / 1000.0) + " s");
+}
+
+namespace {
+
+/// The CSV columns of `irl patrol --trials`: the settings first, so that a resumed file can be
+/// checked against the command that resumes it, then the outcome.
+constexpr const char* kPatrolCsvHeader =
+    "map,method,observe_seconds,observability,rollouts,horizon,cpu_scale,time_limit,seed,goal_reached,detected,"
+    "timed_out,mission_seconds,learning_seconds,planning_seconds,lba,start_step,end_step,equilibrium";
+
+std::string PatrolSettingsColumns(const PatrolCommandOptions& o) {
+  return o.map + "," + o.method + (o.equilibrium_mixture ? "-mixture" : "") + "," + Number(o.observe) + "," + Number(o.observability) + "," +
+         std::to_string(o.rollouts) + "," + std::to_string(o.horizon) + "," + Number(o.cpu_scale) + "," +
+         Number(o.time_limit);
+}
+
+std::string PatrolCsvRow(const PatrolCommandOptions& o, std::uint64_t seed, const host::PatrolRunResult& r) {
+  const PatrolAttemptOutcome& x = r.outcome;
+  double lba = 0.0;
+  for (const double v : r.lba) lba += v / static_cast<double>(r.lba.size());
+  std::string equilibrium;
+  for (const std::int32_t k : r.equilibrium) {
+    if (!equilibrium.empty()) equilibrium += ' ';
+    equilibrium += std::to_string(k);
+  }
+  const auto round3 = [](double v) { return Number(std::round(v * 1000.0) / 1000.0); };
+  return PatrolSettingsColumns(o) + "," + std::to_string(seed) + "," + (x.goal_reached ? "1" : "0") + "," +
+         (x.detected ? "1" : "0") + "," + (x.timed_out ? "1" : "0") + "," + round3(x.mission_seconds) + "," +
+         round3(x.learning_seconds) + "," + round3(x.planning_seconds) + "," + (r.lba.empty() ? "" : Number(lba)) +
+         "," + std::to_string(x.start_step) + "," + std::to_string(x.end_step) + "," + equilibrium + "\n";
+}
+
+/// One finished attempt read back from a CSV.
+struct PatrolCsvAttempt {
+  std::uint64_t seed = 0;
+  bool goal_reached = false;
+  bool detected = false;
+  bool timed_out = false;
+  double lba = -1.0;
+  double learning_seconds = 0.0;
+};
+
+/// The attempts of an existing --csv file, checked line by line against the settings.
+std::vector<PatrolCsvAttempt> ReadPatrolCsv(const PatrolCommandOptions& o) {
+  std::vector<PatrolCsvAttempt> done;
+  std::error_code ec;
+  if (!std::filesystem::exists(o.csv, ec)) return done;
+  const std::string text = Take(host::ReadTextFile(o.csv));
+  std::size_t line_start = 0;
+  int line = 0;
+  const std::string settings = PatrolSettingsColumns(o) + ",";
+  while (line_start < text.size()) {
+    std::size_t end = text.find('\n', line_start);
+    if (end == std::string::npos) end = text.size();
+    const std::string row = text.substr(line_start, end - line_start);
+    line_start = end + 1;
+    ++line;
+    if (line == 1) {
+      if (row != kPatrolCsvHeader) {
+        throw BadInput(o.csv + ":1: not a patrol trials file (the header should be " + kPatrolCsvHeader + ")");
+      }
+      continue;
+    }
+    if (row.empty()) continue;
+    if (row.compare(0, settings.size(), settings) != 0) {
+      throw BadInput(o.csv + ":" + std::to_string(line) +
+                     ": written with other settings (" + row.substr(0, std::min<std::size_t>(row.size(), 60)) +
+                     "...); resume with the same --map, --method, --observe, --observability, --rollouts, "
+                     "--horizon, --cpu-scale and --time-limit, or write to another file");
+    }
+    std::vector<std::string> cells;
+    std::size_t k = settings.size();
+    while (true) {
+      const std::size_t comma = row.find(',', k);
+      cells.push_back(row.substr(k, comma == std::string::npos ? std::string::npos : comma - k));
+      if (comma == std::string::npos) break;
+      k = comma + 1;
+    }
+    if (cells.size() != 11) {
+      throw BadInput(o.csv + ":" + std::to_string(line) + ": expected 19 columns, found " +
+                     std::to_string(cells.size() + 8) + " (an attempt cut off while it was written? remove the line)");
+    }
+    PatrolCsvAttempt a;
+    try {
+      a.seed = ParseSeed(cells[0]);
+      a.goal_reached = cells[1] == "1";
+      a.detected = cells[2] == "1";
+      a.timed_out = cells[3] == "1";
+      a.learning_seconds = std::stod(cells[5]);
+      a.lba = cells[7].empty() ? -1.0 : std::stod(cells[7]);
+    } catch (const std::exception&) {
+      throw BadInput(o.csv + ":" + std::to_string(line) + ": a seed, an outcome or a number cannot be read");
+    }
+    done.push_back(a);
+  }
+  return done;
+}
+
+/// The Wilson score interval of `k` successes in `n` at 95 %.
+std::pair<double, double> WilsonInterval(int k, int n) {
+  if (n == 0) return {0.0, 1.0};
+  const double z = 1.959963984540054;
+  const double p = static_cast<double>(k) / n;
+  const double d = 1.0 + z * z / n;
+  const double centre = (p + z * z / (2.0 * n)) / d;
+  const double half = z * std::sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / d;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+host::PatrolRunOptions PatrolRun(const PatrolCommandOptions& options, const host::PatrolMethodEntry& method,
+                                 std::uint64_t seed) {
+  host::PatrolRunOptions run;
+  run.map = options.map;
+  run.method = method.method;
+  run.observe_seconds = options.observe;
+  run.observability = options.observability;
+  run.seed = seed;
+  run.time_limit_seconds = options.time_limit;
+  run.horizon = options.horizon;
+  run.rollouts = options.rollouts;
+  run.cpu_scale = options.cpu_scale;
+  run.frozen_clock = options.no_clock;
+  run.equilibrium_mixture = options.equilibrium_mixture;
+  return run;
+}
+
+host::PatrolRunResult Attempt(const host::PatrolRunOptions& run) {
+  try {
+    return host::RunPatrolAttempt(run);
+  } catch (const std::invalid_argument& e) {
+    throw BadInput(e.what());
+  } catch (const std::runtime_error& e) {
+    throw Failure(e.what());
+  }
+}
+
+}  // namespace
+
+void RunPatrol(const PatrolCommandOptions& options) {
+  const host::PatrolMethodEntry* method = host::FindPatrolMethod(options.method);
+  if (method == nullptr) {
+    throw BadInput("--method " + options.method.substr(0, 40) + ": the methods are " + host::PatrolMethodNames());
+  }
+  Progress progress("patrol", options.verbosity.quiet, options.verbosity.progress_interval);
+  if (options.trials == 0) {
+    if (!options.csv.empty()) throw BadInput("--csv: only with --trials");
+    const host::PatrolRunOptions run = PatrolRun(options, *method, options.seed);
+    progress.Report("observing for " + Number(options.observe) + " s, then " + options.method);
+    const host::PatrolRunResult result = Attempt(run);
+    Emit(host::PatrolResultJson(run, result), options.out);
+    const PatrolAttemptOutcome& o = result.outcome;
+    progress.Summary(std::string(o.goal_reached ? "goal reached" : o.detected ? "detected" : "timed out") + " at " +
+                     Number(o.mission_seconds) + " s of mission time; learning took " +
+                     Number(std::round(o.learning_seconds * 1000.0) / 1000.0) + " s");
+    return;
+  }
+  if (options.trials < 0 || options.trials > 1000000) throw BadInput("--trials: between 1 and 1000000 attempts");
+  if (options.csv.empty()) throw BadInput("--trials: give --csv FILE for the attempts (one row each, resumable)");
+  // Settings are checked once before any attempt, so that a bad flag fails at once.
+  try {
+    host::ValidatePatrolOptions(PatrolRun(options, *method, options.seed));
+  } catch (const std::invalid_argument& e) {
+    throw BadInput(e.what());
+  }
+  std::vector<PatrolCsvAttempt> done = ReadPatrolCsv(options);
+  std::vector<bool> have(static_cast<std::size_t>(options.trials), false);
+  std::vector<PatrolCsvAttempt> mine;
+  for (const PatrolCsvAttempt& a : done) {
+    if (a.seed >= options.seed && a.seed - options.seed < static_cast<std::uint64_t>(options.trials) &&
+        !have[a.seed - options.seed]) {
+      have[a.seed - options.seed] = true;
+      mine.push_back(a);
+    }
+  }
+  std::error_code ec;
+  if (!std::filesystem::exists(options.csv, ec)) Check(host::WriteTextFile(options.csv, std::string(kPatrolCsvHeader) + "\n"));
+  std::ofstream csv(options.csv, std::ios::app | std::ios::binary);
+  if (!csv) throw BadInput(options.csv + ": cannot be opened for appending");
+  const int resumed = static_cast<int>(mine.size());
+  if (resumed > 0) progress.Report(std::to_string(resumed) + " of " + std::to_string(options.trials) +
+                                   " attempts already in " + options.csv);
+  for (int k = 0; k < options.trials; ++k) {
+    if (have[static_cast<std::size_t>(k)]) continue;
+    const std::uint64_t seed = options.seed + static_cast<std::uint64_t>(k);
+    const host::PatrolRunResult r = Attempt(PatrolRun(options, *method, seed));
+    csv << PatrolCsvRow(options, seed, r);
+    csv.flush();
+    if (!csv) throw Failure(options.csv + ": cannot be written");
+    PatrolCsvAttempt a;
+    a.seed = seed;
+    a.goal_reached = r.outcome.goal_reached;
+    a.detected = r.outcome.detected;
+    a.timed_out = r.outcome.timed_out;
+    a.learning_seconds = r.outcome.learning_seconds;
+    double lba = 0.0;
+    for (const double v : r.lba) lba += v / static_cast<double>(r.lba.size());
+    a.lba = r.lba.empty() ? -1.0 : lba;
+    mine.push_back(a);
+    int reached = 0;
+    for (const PatrolCsvAttempt& m : mine) reached += m.goal_reached ? 1 : 0;
+    const int finished = static_cast<int>(mine.size());
+    const int width = 30;
+    const int filled = finished * width / options.trials;
+    progress.Report("[" + std::string(static_cast<std::size_t>(filled), '#') +
+                    std::string(static_cast<std::size_t>(width - filled), '.') + "] " + std::to_string(finished) + "/" +
+                    std::to_string(options.trials) + ", " + std::to_string(reached) + " reached the goal");
+  }
+  int reached = 0, detected = 0, timed_out = 0, with_lba = 0;
+  double lba = 0.0, learning = 0.0;
+  for (const PatrolCsvAttempt& m : mine) {
+    reached += m.goal_reached ? 1 : 0;
+    detected += m.detected ? 1 : 0;
+    timed_out += m.timed_out ? 1 : 0;
+    if (m.lba >= 0.0) {
+      lba += m.lba;
+      ++with_lba;
+    }
+    learning += m.learning_seconds;
+  }
+  const int n = static_cast<int>(mine.size());
+  const auto [low, high] = WilsonInterval(reached, n);
+  const auto round4 = [](double v) { return Number(std::round(v * 10000.0) / 10000.0); };
+  const std::string text =
+      "{\"map\": \"" + options.map + "\", \"method\": \"" + options.method + "\", \"attempts\": " + std::to_string(n) +
+      ", \"resumed\": " + std::to_string(resumed) + ", \"goal_reached\": " + std::to_string(reached) +
+      ", \"detected\": " + std::to_string(detected) + ", \"timed_out\": " + std::to_string(timed_out) +
+      ", \"success_rate\": " + round4(n > 0 ? static_cast<double>(reached) / n : 0.0) + ", \"success_ci95\": [" +
+      round4(low) + ", " + round4(high) + "], \"mean_lba\": " + (with_lba > 0 ? round4(lba / with_lba) : "null") +
+      ", \"mean_learning_seconds\": " + round4(n > 0 ? learning / n : 0.0) + ", \"csv\": \"" + options.csv + "\"}\n";
+  Emit(text, options.out);
+  progress.Summary(std::to_string(reached) + " of " + std::to_string(n) + " attempts reached the goal");
 }
 
 }  // namespace irl::tools

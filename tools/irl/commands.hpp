@@ -115,6 +115,25 @@ struct ExampleOptions {
 /// The value of --seed: decimal digits of an integer in [0, 2^64). Throws BadInput otherwise.
 std::uint64_t ParseSeed(const std::string& text);
 
+/// `irl patrol`: one attempt of the patrol penetration task.
+struct PatrolCommandOptions {
+  Verbosity verbosity;
+  std::string map = "small";
+  std::string method = "mirl-star-int";
+  double observe = 180.0;
+  double observability = 0.5;
+  std::uint64_t seed = 7;
+  double time_limit = 1200.0;
+  int horizon = 60;
+  int rollouts = 1;
+  double cpu_scale = 1.0;
+  bool no_clock = false;
+  bool equilibrium_mixture = false;
+  std::string out;
+  int trials = 0;    ///< --trials N: attempts with seeds seed .. seed + N - 1
+  std::string csv;   ///< --csv FILE: one row per attempt, appended as each ends; resumed
+};
+
 /// `irl solve`: {"policy": [...], "values": [...]} of the optimal (or soft-optimal) policy.
 void RunSolve(const SolveOptions& options);
 /// `irl sample`: a demonstrations CSV drawn from the optimal policy, with states hidden.
@@ -137,5 +156,9 @@ void RunLearnTransitions(const LearnTransitionsOptions& options);
 /// `irl example`: writes DIR/mdp.json, DIR/weights.json and DIR/features.json (the transition
 /// features of the gridworld's moves, for learn-transitions) of the built-in gridworld.
 void RunExample(const ExampleOptions& options);
+
+/// `irl patrol`: {"goal_reached", "detected", "timed_out", "mission_seconds",
+/// "learning_seconds", "lba", "weights", ...} of one attempt (irl/host/patrol.hpp).
+void RunPatrol(const PatrolCommandOptions& options);
 
 }  // namespace irl::tools

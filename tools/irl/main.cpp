@@ -249,15 +249,58 @@ int Run(int argc, char** argv) {
   example_cmd->footer(std::string("Example:\n") + kExampleSetup +
                       "  irl solve --mdp ex/mdp.json --weights ex/weights.json");
 
+  irl::tools::PatrolCommandOptions patrol;
+  std::string patrol_seed = "7";
+  CLI::App* patrol_cmd = app.add_subcommand(
+      "patrol", "Run one attempt of the patrol penetration task (chapter 7): two simulated patrollers walk the "
+                "small map, the observer watches part of the hallway from its vantage point, learns their rewards "
+                "with --method, predicts them, plans a path on the time-extended MDP, waits and walks it. Prints "
+                "one JSON object: goal_reached, detected, timed_out, mission_seconds, learning_seconds, lba, "
+                "weights, ...");
+  patrol_cmd->add_option("--map", patrol.map, "the map (small: 31 hallway cells, 124 patroller states)");
+  patrol_cmd->add_option("--method", patrol.method, "known-policy, random, mirl-star, mirl-star-ne or mirl-star-int "
+                                                    "(default mirl-star-int)");
+  patrol_cmd->add_option("--observe", patrol.observe, "seconds of observation before learning (default 180)")
+      ->check(CLI::PositiveNumber);
+  patrol_cmd->add_option("--observability", patrol.observability,
+                         "fraction of the hallway the observer sees from its vantage point (default 0.5)")
+      ->check(CLI::Range(0.0, 1.0));
+  patrol_cmd->add_option("--seed", patrol_seed, "seed of the patrollers' run, the observer and the learner (default 7)");
+  patrol_cmd->add_option("--time-limit", patrol.time_limit, "mission seconds before the attempt fails (default 1200)")
+      ->check(CLI::PositiveNumber);
+  patrol_cmd->add_option("--horizon", patrol.horizon, "steps of the time-extended MDP (default 60)")
+      ->check(CLI::Range(1, 1000));
+  patrol_cmd->add_option("--rollouts", patrol.rollouts, "joint projections averaged by the prediction (default 1)")
+      ->check(CLI::Range(1, 100000));
+  patrol_cmd->add_option("--cpu-scale", patrol.cpu_scale,
+                         "mission seconds charged per second of the observer's computing (default 1; larger for a "
+                         "slower target)")
+      ->check(CLI::PositiveNumber);
+  patrol_cmd->add_flag("--no-clock", patrol.no_clock,
+                       "charge no mission time for computing, so that an attempt is the same on every machine");
+  patrol_cmd->add_flag("--equilibrium-mixture", patrol.equilibrium_mixture,
+                       "mirl-star-int: draw each projection's equilibrium by omega instead of predicting with the one "
+                       "of the largest omega");
+  patrol_cmd->add_option("--out", patrol.out, "write the JSON here instead of standard output");
+  patrol_cmd->add_option("--trials", patrol.trials,
+                         "run N attempts, with seeds --seed to --seed + N - 1, and print their success rate with a 95 % "
+                         "interval")
+      ->check(CLI::Range(1, 1000000));
+  patrol_cmd->add_option("--csv", patrol.csv,
+                         "with --trials: one row per attempt, appended as each ends; an existing file with the same "
+                         "settings is resumed, its attempts not run again");
+  AddVerbosity(patrol_cmd, patrol.verbosity, true);
+  patrol_cmd->footer("Example:\n  irl patrol --map small --method mirl-star-int --observe 180 --observability 0.5 --seed 7");
+
   app.footer(std::string("Example:\n") + kExampleSetup +
              "  irl solve --mdp ex/mdp.json --weights ex/weights.json\n"
              "Run irl SUBCOMMAND --help for the options of each subcommand.");
 
   const std::string first = argc > 1 ? argv[1] : "";
   if (!first.empty() && first[0] != '-' && first != "solve" && first != "sample" && first != "evaluate" &&
-      first != "learn" && first != "learn-transitions" && first != "example") {
+      first != "learn" && first != "learn-transitions" && first != "example" && first != "patrol") {
     std::cerr << "irl: unknown subcommand \"" << OneLine(first.substr(0, 40))
-              << "\"; expected solve, sample, evaluate, learn, learn-transitions or example (see irl --help)\n";
+              << "\"; expected solve, sample, evaluate, learn, learn-transitions, example or patrol (see irl --help)\n";
     return 2;
   }
   try {
@@ -306,6 +349,10 @@ int Run(int argc, char** argv) {
   }
   if (transitions_cmd->parsed()) irl::tools::RunLearnTransitions(transitions);
   if (example_cmd->parsed()) irl::tools::RunExample(example);
+  if (patrol_cmd->parsed()) {
+    patrol.seed = irl::tools::ParseSeed(patrol_seed);
+    irl::tools::RunPatrol(patrol);
+  }
   return 0;
 }
 

@@ -7,4 +7,5 @@
 #include "irl/domains/ball_sorting.hpp"
 #include "irl/domains/fugitive.hpp"
 #include "irl/domains/patrol.hpp"
+#include "irl/domains/patrol_task.hpp"
 #include "irl/domains/random_mdp.hpp"

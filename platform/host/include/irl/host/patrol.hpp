@@ -1,0 +1,95 @@
+#pragma once
+/// \file
+/// One attempt of the patrol penetration task on the host (`irl patrol`): the small map's two
+/// patrollers simulated with their true policies and equilibrium, the observer of
+/// irl/domains/patrol_task.hpp with a learner chosen by name, the platform clock charged to the
+/// mission and the host's two-thread pool for the learners that use it.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "irl/domains/patrol_task.hpp"
+
+namespace irl::host {
+
+/// The observer's methods (`irl patrol --method`).
+enum class PatrolMethod : std::uint8_t {
+  kKnownPolicy,  ///< the true weights and equilibrium (the upper bound of section 7.1.2)
+  kRandom,       ///< observations ignored, a random wait, the shortest path (the lower bound)
+  kMirlStar,     ///< mIRL*: interactions neither learned nor predicted
+  kMirlStarNe,   ///< mIRL*+ne: the equilibrium played is given
+  kMirlStarInt,  ///< mIRL*+Int: every pure equilibrium weighed, the most likely one predicted
+};
+
+struct PatrolMethodEntry {
+  std::string_view name;
+  PatrolMethod method;
+  std::string_view summary;
+};
+
+inline constexpr PatrolMethodEntry kPatrolMethods[] = {
+    {"known-policy", PatrolMethod::kKnownPolicy, "the patrollers' true policies and equilibrium (upper bound)"},
+    {"random", PatrolMethod::kRandom, "observations ignored; a random wait, then the shortest path (lower bound)"},
+    {"mirl-star", PatrolMethod::kMirlStar, "mIRL*: each patroller learned alone, interactions not predicted"},
+    {"mirl-star-ne", PatrolMethod::kMirlStarNe, "mIRL*+ne: the equilibrium played given, weights learned"},
+    {"mirl-star-int", PatrolMethod::kMirlStarInt,
+     "mIRL*+Int: every pure equilibrium weighed by omega; the one of the largest omega predicted"},
+};
+
+/// The entry of `name`, or nullptr.
+[[nodiscard]] const PatrolMethodEntry* FindPatrolMethod(std::string_view name);
+/// "known-policy, random, ..." for messages.
+[[nodiscard]] std::string PatrolMethodNames();
+
+/// Settings of one attempt.
+struct PatrolRunOptions {
+  std::string map = "small";
+  PatrolMethod method = PatrolMethod::kMirlStarInt;
+  double observe_seconds = 180.0;
+  double observability = 0.5;
+  std::uint64_t seed = 7;
+  double time_limit_seconds = 1200.0;  ///< 20 minutes (section 7.1.1)
+  std::int32_t horizon = 60;           ///< steps of the time-extended MDP
+  std::int32_t rollouts = 1;           ///< projections averaged by the forecast
+  double cpu_scale = 1.0;              ///< mission seconds per measured second of computing
+  std::int32_t threads = 2;            ///< the learner's pool
+  std::int32_t warmup = 60;            ///< steps the patrollers walk before the observation starts
+  /// mirl-star-int: draw each projection's equilibrium by omega (the mixture of Eq. 6.6) instead
+  /// of predicting with the equilibrium of the largest omega only.
+  bool equilibrium_mixture = false;
+  /// A clock that returns 0 always: the computing costs no mission time, so that an attempt is
+  /// the same on every machine (tests); the measured seconds are then reported as 0.
+  bool frozen_clock = false;
+};
+
+/// What an attempt did.
+struct PatrolRunResult {
+  PatrolAttemptOutcome outcome{};
+  std::vector<double> weights;           ///< N x F learned (true for known-policy, empty for random)
+  std::vector<double> lba;               ///< per patroller; empty for random
+  std::vector<std::int32_t> equilibrium; ///< the most likely profile at interactions; empty if none
+  std::vector<double> omega;             ///< mirl-star-int: omega of each pure equilibrium (FindPureEquilibria's order)
+  std::vector<std::int32_t> true_equilibrium;
+  std::vector<std::int32_t> visible_cells;  ///< hallway cells the observer sees
+  std::int32_t observed_steps = 0;          ///< patroller steps seen during the observation
+  std::int32_t agents = 2;
+  std::int32_t features = kPatrolFeatures;
+  std::string learner_status = "ok";
+};
+
+/// Throws std::invalid_argument with a one-line message naming the flag if `options` cannot run.
+void ValidatePatrolOptions(const PatrolRunOptions& options);
+
+/// Runs one attempt (ValidatePatrolOptions first). Throws std::invalid_argument with a one-line message on bad options
+/// (an unknown map, an observation longer than the time limit, a non-positive scale) and
+/// std::runtime_error if a solver fails on valid input.
+[[nodiscard]] PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options);
+
+/// The result as one JSON object (one line, keys in a fixed order); "path" lists the observer's
+/// cells from its departure as [x, y] map coordinates (cells, x east, y north, the centre at 0, 0).
+[[nodiscard]] std::string PatrolResultJson(const PatrolRunOptions& options, const PatrolRunResult& result);
+
+}  // namespace irl::host

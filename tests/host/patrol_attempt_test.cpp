@@ -1,0 +1,86 @@
+// One attempt of the patrol penetration task on the host (irl/host/patrol.hpp), with the clock
+// frozen so that every figure is the same on every machine.
+#include "irl/host/patrol.hpp"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+namespace irl::host {
+namespace {
+
+PatrolRunOptions Frozen(PatrolMethod method, std::uint64_t seed) {
+  PatrolRunOptions o;
+  o.method = method;
+  o.seed = seed;
+  o.rollouts = 64;
+  o.frozen_clock = true;
+  return o;
+}
+
+/// Attempts out of `seeds` that reach the goal.
+int Successes(PatrolMethod method, int seeds) {
+  int reached = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const PatrolRunResult r = RunPatrolAttempt(Frozen(method, static_cast<std::uint64_t>(seed)));
+    const PatrolAttemptOutcome& o = r.outcome;
+    EXPECT_EQ(int{o.goal_reached} + int{o.detected} + int{o.timed_out}, 1) << "seed " << seed;
+    reached += o.goal_reached ? 1 : 0;
+  }
+  return reached;
+}
+
+TEST(PatrolAttempt, KnowingThePatrollersBeatsARandomStartByFar) {
+  // Known Policy predicts from the true policies and equilibrium; Random ignores what it saw.
+  // Measured on seeds 1..40 at observability 0.5 after 180 s: 29 and 4 reach the goal.
+  const int known = Successes(PatrolMethod::kKnownPolicy, 40);
+  const int random = Successes(PatrolMethod::kRandom, 40);
+  EXPECT_EQ(known, 29);
+  EXPECT_EQ(random, 4);
+}
+
+TEST(PatrolAttempt, ASingleProjectionPredictsWorseThanTheAverageOfMany) {
+  // The dissertation's single projection (A.1.2) against 64: 12 and 29 of 40 with Known Policy.
+  int single = 0;
+  for (int seed = 1; seed <= 40; ++seed) {
+    PatrolRunOptions o = Frozen(PatrolMethod::kKnownPolicy, static_cast<std::uint64_t>(seed));
+    o.rollouts = 1;
+    single += RunPatrolAttempt(o).outcome.goal_reached ? 1 : 0;
+  }
+  EXPECT_EQ(single, 12);
+}
+
+TEST(PatrolAttempt, TheSummaryHasTheOutcomeTheWeightsAndTheAccuracy) {
+  const PatrolRunOptions o = Frozen(PatrolMethod::kKnownPolicy, 3);
+  const PatrolRunResult r = RunPatrolAttempt(o);
+  EXPECT_TRUE(r.outcome.goal_reached);
+  ASSERT_EQ(r.weights.size(), 2u * kPatrolFeatures);
+  for (std::size_t f = 0; f < kPatrolFeatures; ++f) EXPECT_EQ(r.weights[kPatrolFeatures + f], kPatrolTrueWeights[f]);
+  ASSERT_EQ(r.lba.size(), 2u);
+  EXPECT_EQ(r.lba[0], 1.0);
+  EXPECT_EQ(r.equilibrium, (std::vector<std::int32_t>{0, 4}));
+  EXPECT_EQ(r.visible_cells.size(), 16u);
+  EXPECT_GT(r.observed_steps, 0);
+  const std::string json = PatrolResultJson(o, r);
+  for (const char* key : {"\"goal_reached\":true", "\"detected\":false", "\"timed_out\":false", "\"mission_seconds\":",
+                          "\"learning_seconds\":0.0", "\"lba\":1.0", "\"weights\":[[1.0,-1.0", "\"path\":[[-7,8],[-6,8]"}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+  }
+}
+
+TEST(PatrolAttempt, BadOptionsAreRefusedWithTheirFlag) {
+  PatrolRunOptions o = Frozen(PatrolMethod::kRandom, 1);
+  o.map = "large";
+  EXPECT_THROW((void)RunPatrolAttempt(o), std::invalid_argument);
+  o = Frozen(PatrolMethod::kRandom, 1);
+  o.observe_seconds = 1300.0;
+  EXPECT_THROW((void)RunPatrolAttempt(o), std::invalid_argument);
+  o = Frozen(PatrolMethod::kRandom, 1);
+  o.cpu_scale = 0.0;
+  EXPECT_THROW((void)RunPatrolAttempt(o), std::invalid_argument);
+  EXPECT_EQ(FindPatrolMethod("mirl-star-int")->method, PatrolMethod::kMirlStarInt);
+  EXPECT_EQ(FindPatrolMethod("mirl"), nullptr);
+}
+
+}  // namespace
+}  // namespace irl::host
