@@ -31,6 +31,7 @@ add_library(irl_host STATIC
   src/ceres_feature_solver.cpp
   src/sparse_evaluation.cpp
   src/patrol.cpp
+  src/png.cpp
 )
 add_library(irl::host ALIAS irl_host)
 target_include_directories(irl_host PUBLIC

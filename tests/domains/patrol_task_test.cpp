@@ -100,6 +100,10 @@ TEST(PatrolSeenCells, APatrollerSeesAheadAlongItsRowOrColumnUntilAWall) {
             (std::vector<std::int32_t>{Hall(1), Hall(2), Hall(3), Hall(4), Hall(5), Hall(6), Hall(7)}));
   // Nothing round a corner: cell 8 facing north sees cell 7 and the wall behind it.
   EXPECT_EQ(Cells(PatrolSeenCells(map, PatrolState(8, PatrolHeading::kNorth))), (std::vector<std::int32_t>{Hall(7), Hall(8)}));
+  // Walls block sight: an alcove in line with a patroller but behind a wall is not seen.
+  EXPECT_FALSE(PatrolSeenCells(map, PatrolState(6, PatrolHeading::kSouth)).Contains(alcove));
+  EXPECT_FALSE(PatrolSeenCells(map, PatrolState(24, PatrolHeading::kNorth)).Contains(map.CellAt(PatrolCell{1, -4})));
+  EXPECT_EQ(Cells(PatrolSeenCells(map, PatrolState(24, PatrolHeading::kNorth))), (std::vector<std::int32_t>{Hall(24)}));
   // Only the start's column from cell 0: the start is seen, which the judge forgives.
   EXPECT_TRUE(PatrolSeenCells(map, PatrolState(0, PatrolHeading::kNorth)).Contains(map.start));
   const PatrolViewTable views(map);
@@ -133,14 +137,18 @@ struct Planning {
       : seen(static_cast<std::size_t>(horizon + 1) * static_cast<std::size_t>(Map().cells)),
         values(seen.size()),
         moves(static_cast<std::size_t>(horizon) * static_cast<std::size_t>(Map().cells)),
+        leave(static_cast<std::size_t>(horizon)),
+        leave_moves(static_cast<std::size_t>(horizon)),
         forecast{Map().cells, horizon, 1, seen},
-        plan{Map().cells, horizon, values, moves} {}
+        plan{Map().cells, horizon, values, moves, leave, leave_moves} {}
   void See(std::int32_t k, std::int32_t cell, std::uint32_t count = 1) {
     seen[static_cast<std::size_t>(k) * static_cast<std::size_t>(Map().cells) + static_cast<std::size_t>(cell)] = count;
   }
   std::vector<std::uint32_t> seen;
   std::vector<double> values;
   std::vector<std::int8_t> moves;
+  std::vector<double> leave;
+  std::vector<std::int8_t> leave_moves;
   PatrolForecast forecast;
   PatrolPlan plan;
 };
@@ -181,6 +189,10 @@ TEST(PlanPatrolPenetration, ItWaitsAtTheStartUntilTheWayIsClear) {
   ASSERT_EQ(PlanPatrolPenetration(Map(), p.forecast, options, p.plan), Status::kOk);
   EXPECT_EQ(Departure(p.plan), 10);  // enters cell 0 at step 11, the first step it is not seen
   EXPECT_NEAR(p.plan.Value(0, Map().start), 10.0 * std::pow(options.discount, 10 + kShortestPath - 1), 1e-12);
+  // Leaving earlier walks into the watched cell; from step 10 on, leaving is worth the walk.
+  for (std::int32_t k = 0; k < 10; ++k) EXPECT_LT(p.leave[static_cast<std::size_t>(k)], 0.0) << k;
+  EXPECT_NEAR(p.leave[10], 10.0 * std::pow(options.discount, kShortestPath - 1), 1e-12);
+  EXPECT_EQ(p.leave_moves[10], 3);  // south, into cell 0
   // Watched for the whole horizon, the only way out is closed: no plan with positive value.
   Planning closed(60);
   for (std::int32_t k = 0; k <= 60; ++k) closed.See(k, Hall(0));
@@ -337,11 +349,15 @@ TEST(ForecastPatrol, ManyProjectionsGiveProbabilitiesAndInteractionsChangeThem) 
   // Both seen at step 0 facing each other two cells apart in the vertical hallway.
   const std::array<PatrolSighting, 2> seen = {
       {{0, PatrolState(13, PatrolHeading::kSouth)}, {0, PatrolState(17, PatrolHeading::kNorth)}}};
-  Planning with(20), without(20);
-  Rng rng(3);
-  ASSERT_EQ(ForecastPatrol(model, patrollers.agents(), true, views, seen, 1, 400, rng, with.forecast), Status::kOk);
-  ASSERT_EQ(ForecastPatrol(model, patrollers.agents(), false, views, seen, 1, 400, rng, without.forecast), Status::kOk);
+  Planning with(20), without(20), again(20);
+  Rng rng_with(3), rng_without(3), rng_again(4);
+  ASSERT_EQ(ForecastPatrol(model, patrollers.agents(), true, views, seen, 1, 400, rng_with, with.forecast), Status::kOk);
+  ASSERT_EQ(ForecastPatrol(model, patrollers.agents(), false, views, seen, 1, 400, rng_without, without.forecast),
+            Status::kOk);
+  ASSERT_EQ(ForecastPatrol(model, patrollers.agents(), false, views, seen, 1, 400, rng_again, again.forecast),
+            Status::kOk);
   double difference = 0.0;
+  double noise = 0.0;
   bool fractional = false;
   for (std::int32_t k = 0; k <= 20; ++k) {
     for (std::int32_t c = 0; c < Map().cells; ++c) {
@@ -350,11 +366,13 @@ TEST(ForecastPatrol, ManyProjectionsGiveProbabilitiesAndInteractionsChangeThem) 
       EXPECT_LE(a, 1.0);
       fractional = fractional || (a > 0.05 && a < 0.95);
       difference += std::abs(a - without.forecast.Probability(k, c));
+      noise += std::abs(again.forecast.Probability(k, c) - without.forecast.Probability(k, c));
     }
   }
   EXPECT_TRUE(fractional);
-  // The meeting (Sidestep against Stop, moves completing with 0.33) slows both down.
-  EXPECT_GT(difference, 1.0);
+  // The meeting (Sidestep against Stop, moves completing with 0.33) slows both down: the
+  // forecasts with and without it differ far more than two forecasts without it from two seeds.
+  EXPECT_GT(difference, 3.0 * noise) << difference << " against " << noise;
 }
 
 /// A mission in which every patroller stands still in `state` for all steps.
@@ -365,6 +383,47 @@ Mission StandingPatrol(std::int32_t state, std::int32_t steps = 200) {
     m.actions[static_cast<std::size_t>(t)] = static_cast<std::int32_t>(PatrolAction::kStop);
   }
   return m;
+}
+
+TEST(ExecutePatrolPlan, TheObserverIsForgivenAtItsStartAndJudgedAtTheStepItArrives) {
+  const PatrolViewTable views(Map());
+  // A patroller in cell 0 facing north (it sees the start) until mission step 34, then gone to
+  // the far end of the south section. The forecast says so: cell 0 and the start seen for plan
+  // steps 0..14 (mission steps 20..34).
+  Mission m = StandingPatrol(PatrolState(30, PatrolHeading::kEast));
+  for (std::int32_t t = 0; t < 35; ++t) m.states[static_cast<std::size_t>(t)] = PatrolState(0, PatrolHeading::kNorth);
+  Planning p(60);
+  for (std::int32_t k = 0; k <= 14; ++k) {
+    p.See(k, Hall(0));
+    p.See(k, Map().start);
+  }
+  ASSERT_EQ(PlanPatrolPenetration(Map(), p.forecast, PatrolPlanOptions{}, p.plan), Status::kOk);
+  EXPECT_GT(p.plan.Value(0, Map().start), 0.0);  // waiting at the seen start costs nothing
+  for (const std::int32_t depart : {-1, 14}) {
+    PatrolAttemptOutcome out;
+    ExecutePatrolPlan(Map(), views, m.view, p.plan, 20, 0, 200, out, depart);
+    EXPECT_TRUE(out.goal_reached) << depart;
+    EXPECT_EQ(out.start_step, 34) << depart;
+    EXPECT_EQ(out.end_step, 34 + kShortestPath) << depart;
+  }
+  // Leaving one step early, the observer enters cell 0 at step 34 while the patroller is there.
+  PatrolAttemptOutcome early;
+  ExecutePatrolPlan(Map(), views, m.view, p.plan, 20, 0, 200, early, 13);
+  EXPECT_TRUE(early.detected);
+  EXPECT_EQ(early.end_step, 34);
+  // The judge looks at the patrollers at the step the observer arrives: a patroller in cell 0
+  // (facing the start, so it sees nothing else of the path) one step before or after the
+  // observer is there does not see it.
+  Planning clear(60);
+  ASSERT_EQ(PlanPatrolPenetration(Map(), clear.forecast, PatrolPlanOptions{}, clear.plan), Status::kOk);
+  for (const std::int32_t watching : {20, 21, 22}) {
+    Mission w = StandingPatrol(PatrolState(30, PatrolHeading::kEast));
+    w.states[static_cast<std::size_t>(watching)] = PatrolState(0, PatrolHeading::kNorth);
+    PatrolAttemptOutcome out;
+    ExecutePatrolPlan(Map(), views, w.view, clear.plan, 20, 0, 200, out);  // in cell 0 at step 21
+    EXPECT_EQ(out.detected, watching == 21) << watching;
+    EXPECT_EQ(out.goal_reached, watching != 21) << watching;
+  }
 }
 
 TEST(ExecutePatrolPlan, TheJudgeUsesTheTruePatrollersAndForgivesTheStart) {

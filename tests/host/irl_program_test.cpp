@@ -942,11 +942,34 @@ TEST_F(IrlProgram, PatrolRunsOneAttemptAndPrintsItsSummary) {
   EXPECT_GT(learned["lba"].get<double>(), 0.5);
   EXPECT_EQ(learned["goal_reached"].get<int>() + learned["detected"].get<int>() + learned["timed_out"].get<int>(), 1);
 
+  // --picture writes a PNG of the map: its open cells (x -7..7, y -8..9) and a wall all round, 17 x 20
+  // cells of 28 pixels.
+  Ok("patrol --method known-policy --seed 3 --no-clock --quiet --picture ex/attempt.png");
+  const std::string png = Slurp(dir_ / "ex" / "attempt.png");
+  ASSERT_GT(png.size(), 33u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png.substr(12, 4), "IHDR");
+  const auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned>(static_cast<unsigned char>(png[at])) << 24) |
+           (static_cast<unsigned>(static_cast<unsigned char>(png[at + 1])) << 16) |
+           (static_cast<unsigned>(static_cast<unsigned char>(png[at + 2])) << 8) |
+           static_cast<unsigned>(static_cast<unsigned char>(png[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 17u * 28u);
+  EXPECT_EQ(be32(20), 20u * 28u);
+  EXPECT_EQ(png.substr(png.size() - 8, 4), "IEND");
+  ExpectBadInput("patrol --method random --trials 2 --csv ex/w.csv --picture ex/p.png",
+                 "irl: --picture: draws one attempt; not with --trials");
+
   ExpectBadInput("patrol --method foo", "irl: --method foo: the methods are known-policy, random, mirl-star, "
-                                        "mirl-star-ne, mirl-star-int");
+                                        "mirl-star-ne, mirl-star-int, hdem-gibbs, hdem-blocked, hdem-ma-blocked, "
+                                        "hdem-blocked-3, mhdem-int");
+  ExpectBadInput("patrol --start soon", "irl: --start soon: best or earliest");
   ExpectBadInput("patrol --map large", "irl: --map large: the maps are: small");
   ExpectBadInput("patrol --observe 1300 --method random",
                  "irl: --observe 1300: the observation must end before the time limit (1200 s)");
+  ExpectBadInput("patrol --observe 180.5 --time-limit 181 --method random",
+                 "irl: --observe 180: the observation must end at least one 2-second step before the time limit (181 s)");
 }
 
 TEST_F(IrlProgram, PatrolTrialsAppendOneRowEachAndResume) {
@@ -958,8 +981,8 @@ TEST_F(IrlProgram, PatrolTrialsAppendOneRowEachAndResume) {
   const std::string rows = Slurp(dir_ / "ex" / "t.csv");
   EXPECT_EQ(Lines(rows), 4);
   EXPECT_EQ(rows.substr(0, rows.find('\n')),
-            "map,method,observe_seconds,observability,rollouts,horizon,cpu_scale,time_limit,seed,goal_reached,detected,"
-            "timed_out,mission_seconds,learning_seconds,planning_seconds,lba,start_step,end_step,equilibrium");
+            "map,method,observe_seconds,observability,rollouts,horizon,cpu_scale,time_limit,start,clock,seed,goal_reached,"
+            "detected,timed_out,mission_seconds,learning_seconds,planning_seconds,lba,start_step,end_step,equilibrium");
   // Five asked for: the three done are read back, two are run and appended.
   const nlohmann::json more = nlohmann::json::parse(Ok(trials + " --trials 5"));
   EXPECT_EQ(more["attempts"], 5);
@@ -971,14 +994,23 @@ TEST_F(IrlProgram, PatrolTrialsAppendOneRowEachAndResume) {
   for (int seed = 1; seed <= 5; ++seed) {
     const nlohmann::json one = nlohmann::json::parse(
         Ok("patrol --method known-policy --rollouts 16 --no-clock --quiet --seed " + std::to_string(seed)));
-    const std::string tag = ",1200.0," + std::to_string(seed) + "," + (one["goal_reached"] == true ? "1" : "0") + "," +
+    const std::string tag = ",1200.0,best,none," + std::to_string(seed) + "," + (one["goal_reached"] == true ? "1" : "0") + "," +
                             (one["detected"] == true ? "1" : "0") + ",";
     EXPECT_NE(after.find(tag), std::string::npos) << tag;
   }
   ExpectBadInput("patrol --method random --no-clock --seed 1 --quiet --csv ex/t.csv --trials 2",
                  "irl: ex/t.csv:2: written with other settings (" + after.substr(after.find('\n') + 1, 60) +
                      "...); resume with the same --map, --method, --observe, --observability, --rollouts, --horizon, "
-                 "--cpu-scale and --time-limit, or write to another file");
+                 "--cpu-scale, --time-limit, --start and --no-clock, or write to another file");
+  // A row cut off while it was written (no line end) is refused, naming its line.
+  {
+    std::ofstream cut(dir_ / "ex" / "t.csv", std::ios::app | std::ios::binary);
+    cut << "small,known-policy,180.0,0.5,16,60,1.0,1200.0,best,none,6,1,0";
+  }
+  ExpectBadInput(trials + " --trials 6",
+                 "irl: ex/t.csv:7: the last line has no line end (an attempt cut off while it was written?); remove it");
+  ExpectBadInput("patrol --method random --trials 3 --csv ex/v.csv --seed 18446744073709551615",
+                 "irl: --seed: the seeds of --trials 3 would pass 2^64 - 1");
   ExpectBadInput("patrol --method random --trials 2", "irl: --trials: give --csv FILE for the attempts (one row each, resumable)");
   ExpectBadInput("patrol --method random --csv ex/u.csv", "irl: --csv: only with --trials");
 }

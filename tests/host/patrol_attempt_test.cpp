@@ -50,6 +50,18 @@ TEST(PatrolAttempt, ASingleProjectionPredictsWorseThanTheAverageOfMany) {
   EXPECT_EQ(single, 12);
 }
 
+TEST(PatrolAttempt, LeavingAtTheEarliestPositiveStartReachesTheGoalLessOften) {
+  // The first step at which leaving has a positive expected value, against the plan's own best
+  // start: 17 and 29 of 40 with 64 projections (7 and 12 with one).
+  int earliest = 0;
+  for (int seed = 1; seed <= 40; ++seed) {
+    PatrolRunOptions o = Frozen(PatrolMethod::kKnownPolicy, static_cast<std::uint64_t>(seed));
+    o.start_rule = PatrolStartRule::kEarliestPositive;
+    earliest += RunPatrolAttempt(o).outcome.goal_reached ? 1 : 0;
+  }
+  EXPECT_EQ(earliest, 17);
+}
+
 TEST(PatrolAttempt, TheSummaryHasTheOutcomeTheWeightsAndTheAccuracy) {
   const PatrolRunOptions o = Frozen(PatrolMethod::kKnownPolicy, 3);
   const PatrolRunResult r = RunPatrolAttempt(o);

@@ -1275,13 +1275,14 @@ namespace {
 /// The CSV columns of `irl patrol --trials`: the settings first, so that a resumed file can be
 /// checked against the command that resumes it, then the outcome.
 constexpr const char* kPatrolCsvHeader =
-    "map,method,observe_seconds,observability,rollouts,horizon,cpu_scale,time_limit,seed,goal_reached,detected,"
+    "map,method,observe_seconds,observability,rollouts,horizon,cpu_scale,time_limit,start,clock,seed,goal_reached,"
+    "detected,"
     "timed_out,mission_seconds,learning_seconds,planning_seconds,lba,start_step,end_step,equilibrium";
 
 std::string PatrolSettingsColumns(const PatrolCommandOptions& o) {
   return o.map + "," + o.method + (o.equilibrium_mixture ? "-mixture" : "") + "," + Number(o.observe) + "," + Number(o.observability) + "," +
          std::to_string(o.rollouts) + "," + std::to_string(o.horizon) + "," + Number(o.cpu_scale) + "," +
-         Number(o.time_limit);
+         Number(o.time_limit) + "," + o.start + "," + (o.no_clock ? "none" : "measured");
 }
 
 std::string PatrolCsvRow(const PatrolCommandOptions& o, std::uint64_t seed, const host::PatrolRunResult& r) {
@@ -1314,15 +1315,19 @@ struct PatrolCsvAttempt {
 std::vector<PatrolCsvAttempt> ReadPatrolCsv(const PatrolCommandOptions& o) {
   std::vector<PatrolCsvAttempt> done;
   std::error_code ec;
-  if (!std::filesystem::exists(o.csv, ec)) return done;
+  if (!std::filesystem::exists(o.csv, ec) || std::filesystem::file_size(o.csv, ec) == 0) return done;
   const std::string text = Take(host::ReadTextFile(o.csv));
   std::size_t line_start = 0;
   int line = 0;
   const std::string settings = PatrolSettingsColumns(o) + ",";
   while (line_start < text.size()) {
     std::size_t end = text.find('\n', line_start);
-    if (end == std::string::npos) end = text.size();
-    const std::string row = text.substr(line_start, end - line_start);
+    if (end == std::string::npos) {
+      throw BadInput(o.csv + ":" + std::to_string(line + 1) +
+                     ": the last line has no line end (an attempt cut off while it was written?); remove it");
+    }
+    std::string row = text.substr(line_start, end - line_start);
+    if (!row.empty() && row.back() == '\r') row.pop_back();
     line_start = end + 1;
     ++line;
     if (line == 1) {
@@ -1336,7 +1341,7 @@ std::vector<PatrolCsvAttempt> ReadPatrolCsv(const PatrolCommandOptions& o) {
       throw BadInput(o.csv + ":" + std::to_string(line) +
                      ": written with other settings (" + row.substr(0, std::min<std::size_t>(row.size(), 60)) +
                      "...); resume with the same --map, --method, --observe, --observability, --rollouts, "
-                     "--horizon, --cpu-scale and --time-limit, or write to another file");
+                     "--horizon, --cpu-scale, --time-limit, --start and --no-clock, or write to another file");
     }
     std::vector<std::string> cells;
     std::size_t k = settings.size();
@@ -1347,8 +1352,13 @@ std::vector<PatrolCsvAttempt> ReadPatrolCsv(const PatrolCommandOptions& o) {
       k = comma + 1;
     }
     if (cells.size() != 11) {
-      throw BadInput(o.csv + ":" + std::to_string(line) + ": expected 19 columns, found " +
-                     std::to_string(cells.size() + 8) + " (an attempt cut off while it was written? remove the line)");
+      throw BadInput(o.csv + ":" + std::to_string(line) + ": expected 21 columns, found " +
+                     std::to_string(cells.size() + 10) + " (an attempt cut off while it was written? remove the line)");
+    }
+    for (std::size_t c = 1; c <= 3; ++c) {
+      if (cells[c] != "0" && cells[c] != "1") {
+        throw BadInput(o.csv + ":" + std::to_string(line) + ": goal_reached, detected and timed_out must be 0 or 1");
+      }
     }
     PatrolCsvAttempt a;
     try {
@@ -1356,8 +1366,11 @@ std::vector<PatrolCsvAttempt> ReadPatrolCsv(const PatrolCommandOptions& o) {
       a.goal_reached = cells[1] == "1";
       a.detected = cells[2] == "1";
       a.timed_out = cells[3] == "1";
-      a.learning_seconds = std::stod(cells[5]);
-      a.lba = cells[7].empty() ? -1.0 : std::stod(cells[7]);
+      std::size_t used = 0;
+      a.learning_seconds = std::stod(cells[5], &used);
+      if (used != cells[5].size()) throw std::invalid_argument("learning_seconds");
+      a.lba = cells[7].empty() ? -1.0 : std::stod(cells[7], &used);
+      if (!cells[7].empty() && used != cells[7].size()) throw std::invalid_argument("lba");
     } catch (const std::exception&) {
       throw BadInput(o.csv + ":" + std::to_string(line) + ": a seed, an outcome or a number cannot be read");
     }
@@ -1391,6 +1404,8 @@ host::PatrolRunOptions PatrolRun(const PatrolCommandOptions& options, const host
   run.cpu_scale = options.cpu_scale;
   run.frozen_clock = options.no_clock;
   run.equilibrium_mixture = options.equilibrium_mixture;
+  run.picture = options.picture;
+  run.start_rule = options.start == "earliest" ? PatrolStartRule::kEarliestPositive : PatrolStartRule::kBestValue;
   return run;
 }
 
@@ -1411,6 +1426,9 @@ void RunPatrol(const PatrolCommandOptions& options) {
   if (method == nullptr) {
     throw BadInput("--method " + options.method.substr(0, 40) + ": the methods are " + host::PatrolMethodNames());
   }
+  if (options.start != "earliest" && options.start != "best") {
+    throw BadInput("--start " + options.start.substr(0, 40) + ": best or earliest");
+  }
   Progress progress("patrol", options.verbosity.quiet, options.verbosity.progress_interval);
   if (options.trials == 0) {
     if (!options.csv.empty()) throw BadInput("--csv: only with --trials");
@@ -1425,7 +1443,11 @@ void RunPatrol(const PatrolCommandOptions& options) {
     return;
   }
   if (options.trials < 0 || options.trials > 1000000) throw BadInput("--trials: between 1 and 1000000 attempts");
+  if (!options.picture.empty()) throw BadInput("--picture: draws one attempt; not with --trials");
   if (options.csv.empty()) throw BadInput("--trials: give --csv FILE for the attempts (one row each, resumable)");
+  if (options.seed > std::numeric_limits<std::uint64_t>::max() - static_cast<std::uint64_t>(options.trials - 1)) {
+    throw BadInput("--seed: the seeds of --trials " + std::to_string(options.trials) + " would pass 2^64 - 1");
+  }
   // Settings are checked once before any attempt, so that a bad flag fails at once.
   try {
     host::ValidatePatrolOptions(PatrolRun(options, *method, options.seed));
@@ -1443,7 +1465,9 @@ void RunPatrol(const PatrolCommandOptions& options) {
     }
   }
   std::error_code ec;
-  if (!std::filesystem::exists(options.csv, ec)) Check(host::WriteTextFile(options.csv, std::string(kPatrolCsvHeader) + "\n"));
+  if (!std::filesystem::exists(options.csv, ec) || std::filesystem::file_size(options.csv, ec) == 0) {
+    Check(host::WriteTextFile(options.csv, std::string(kPatrolCsvHeader) + "\n"));
+  }
   std::ofstream csv(options.csv, std::ios::app | std::ios::binary);
   if (!csv) throw BadInput(options.csv + ": cannot be opened for appending");
   const int resumed = static_cast<int>(mine.size());

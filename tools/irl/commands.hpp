@@ -129,6 +129,8 @@ struct PatrolCommandOptions {
   double cpu_scale = 1.0;
   bool no_clock = false;
   bool equilibrium_mixture = false;
+  std::string picture;  ///< --picture FILE.png
+  std::string start = "best";  ///< --start best|earliest
   std::string out;
   int trials = 0;    ///< --trials N: attempts with seeds seed .. seed + N - 1
   std::string csv;   ///< --csv FILE: one row per attempt, appended as each ends; resumed

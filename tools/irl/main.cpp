@@ -258,8 +258,9 @@ int Run(int argc, char** argv) {
                 "one JSON object: goal_reached, detected, timed_out, mission_seconds, learning_seconds, lba, "
                 "weights, ...");
   patrol_cmd->add_option("--map", patrol.map, "the map (small: 31 hallway cells, 124 patroller states)");
-  patrol_cmd->add_option("--method", patrol.method, "known-policy, random, mirl-star, mirl-star-ne or mirl-star-int "
-                                                    "(default mirl-star-int)");
+  patrol_cmd->add_option("--method", patrol.method, "known-policy, random, mirl-star, mirl-star-ne, mirl-star-int, "
+                                                    "hdem-gibbs, hdem-blocked, hdem-ma-blocked, hdem-blocked-3 or "
+                                                    "mhdem-int (default mirl-star-int; docs/patrol.md)");
   patrol_cmd->add_option("--observe", patrol.observe, "seconds of observation before learning (default 180)")
       ->check(CLI::PositiveNumber);
   patrol_cmd->add_option("--observability", patrol.observability,
@@ -281,6 +282,12 @@ int Run(int argc, char** argv) {
   patrol_cmd->add_flag("--equilibrium-mixture", patrol.equilibrium_mixture,
                        "mirl-star-int: draw each projection's equilibrium by omega instead of predicting with the one "
                        "of the largest omega");
+  patrol_cmd->add_option("--start", patrol.start,
+                         "when the observer leaves its vantage point: best (when the plan of the best discounted value "
+                         "leaves, the default) or earliest (the first step at which leaving has a positive value)");
+  patrol_cmd->add_option("--picture", patrol.picture,
+                         "draw the attempt as a PNG: the map, what the observer sees, the last forecast, the "
+                         "patrollers' visits and the observer's walk");
   patrol_cmd->add_option("--out", patrol.out, "write the JSON here instead of standard output");
   patrol_cmd->add_option("--trials", patrol.trials,
                          "run N attempts, with seeds --seed to --seed + N - 1, and print their success rate with a 95 % "

@@ -8,9 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "irl/host/host_mdp.hpp"
+#include "irl/host/png.hpp"
 #include "irl/host/thread_pool.hpp"
 #include "irl/metrics/metrics.hpp"
 #include "irl/multi/mirl_star.hpp"
+#include "irl/multi/multi_hidden_data_em.hpp"
 #include "irl/platform/clock.hpp"
 
 namespace irl::host {
@@ -36,6 +38,139 @@ std::uint64_t Stream(std::uint64_t seed, std::uint64_t stream) {
 
 void Check(Status status, const char* what) {
   if (status != Status::kOk) throw std::runtime_error(std::string(what) + ": " + StatusMessage(status));
+}
+
+/// Multi-agent Hidden Data EM as section 7.2 runs it on the patrol: no restarts, at most 7 EM
+/// iterations (3 with three-step blocks), 50 kept sweeps per E-step; the hidden states are where
+/// the observer does not see. With kMhdemInt the equilibrium is learned among `equilibria`.
+Status LearnByHiddenDataEm(const PatrolRunOptions& options, const InteractionModel& model,
+                           std::span<const MdpView> mdps, const TrajectoryStorage& observed,
+                           std::span<const std::uint8_t> visible, const std::vector<std::int32_t>& equilibria,
+                           std::int32_t equilibria_count, double budget, ThreadPool& pool, PatrolLearned& learned,
+                           PatrolRunResult& result) {
+  const auto width = static_cast<std::size_t>(kAgents);
+  const bool learn_equilibrium = options.method == PatrolMethod::kMhdemInt;
+  MultiHiddenDataEmOptions solver;
+  solver.e_step = JointEStep::kGibbs;
+  solver.gibbs.sampler = options.method == PatrolMethod::kHdemGibbs       ? JointSampler::kGibbs
+                         : options.method == PatrolMethod::kHdemMaBlocked ? JointSampler::kAgentsBlocked
+                         : options.method == PatrolMethod::kHdemBlocked3  ? JointSampler::kMultiStepBlocked
+                                                                          : JointSampler::kBlocked;
+  solver.gibbs.seed = Stream(options.seed, kStreamLearner);
+  solver.max_iterations = options.method == PatrolMethod::kHdemBlocked3 ? 3 : 7;
+  if (learn_equilibrium) {
+    solver.equilibria = equilibria;
+  } else {
+    solver.equilibrium = std::span<const std::int32_t>(kTrueProfile, kAgents);
+  }
+  std::vector<std::uint8_t> candidates;
+  for (std::size_t i = 0; i < width; ++i) {
+    for (const std::uint8_t v : visible) candidates.push_back(v != 0 ? 0 : 1);
+  }
+  solver.hidden_candidates = candidates;
+  if (options.threads > 1) solver.executor = pool.executor();
+  if (!options.frozen_clock) solver.deadline = platform::DeadlineAfterSeconds(budget);
+  const std::vector<MdpSizes> sizes(width, mdps[0].sizes);
+  MultiHiddenDataEmCapacity capacity;
+  capacity.agents = kAgents;
+  capacity.joint_trajectories = static_cast<std::size_t>(observed.size()) / width;
+  capacity.equilibria = learn_equilibrium ? equilibria_count : 1;
+  capacity.horizon = observed.size() > 0 ? static_cast<int>(observed.Trajectory(0).size()) : 1;
+  // The largest block: the hidden state-actions of one step, of two agents at a step, or of
+  // three steps; capped as `irl learn` caps it (a larger block is refused as the E-step meets it).
+  double hidden_rows = 0.0;
+  for (const std::uint8_t v : visible) hidden_rows += v != 0 ? 0.0 : static_cast<double>(kPatrolActions);
+  double block = std::max(hidden_rows, static_cast<double>(kPatrolActions));
+  if (solver.gibbs.sampler == JointSampler::kAgentsBlocked) block = block * block;
+  if (solver.gibbs.sampler == JointSampler::kMultiStepBlocked) block = block * block * block;
+  capacity.block_candidates = std::max<std::size_t>(static_cast<std::size_t>(std::min(block, 4.0e6)),
+                                                    static_cast<std::size_t>(capacity.equilibria));
+  HostArena memory(MultiHiddenDataEmWorkspace::Bytes(sizes, capacity));
+  auto workspace = std::make_unique<MultiHiddenDataEmWorkspace>();
+  IRL_RETURN_IF_ERROR(workspace->Create(memory.arena(), sizes, capacity));
+  MultiHiddenDataEmSummary summary;
+  const Status status = SolveMultiHiddenDataEm(model, mdps, observed, solver, *workspace, learned.weights, &summary);
+  learned.interactions = true;
+  if (learn_equilibrium && summary.equilibrium >= 0) {
+    for (std::size_t i = 0; i < width; ++i) {
+      learned.profile[i] = equilibria[static_cast<std::size_t>(summary.equilibrium) * width + i];
+    }
+    const auto count = static_cast<std::size_t>(equilibria_count);
+    result.omega.assign(workspace->posterior.begin(), workspace->posterior.begin() + static_cast<std::ptrdiff_t>(count));
+  } else {
+    for (std::size_t i = 0; i < width; ++i) learned.profile[i] = kTrueProfile[i];
+  }
+  return status;
+}
+
+/// The picture of an attempt: the map (walls dark, the hallway grey, the cells the observer sees
+/// light blue, rooms cream, its start green, its goal gold), the last forecast as a red tint (the
+/// share of projections and steps in which a patroller sees the cell), each patroller's visits
+/// during the mission as dots (blue for the first, purple for the second, larger for more
+/// visits) and the observer's walk as a red line.
+void DrawPatrolPicture(const std::string& path, const PatrolTaskMap& map, const PatrolMissionView& mission,
+                       const PatrolObserverWorkspace& w, std::int32_t rollouts, std::int32_t horizon,
+                       const PatrolAttemptOutcome& o) {
+  constexpr int kCell = 28;
+  int min_x = 1000, max_x = -1000, min_y = 1000, max_y = -1000;
+  for (std::int32_t c = 0; c < map.cells; ++c) {
+    const PatrolCell p = map.at[static_cast<std::size_t>(c)];
+    min_x = std::min(min_x, p.x);
+    max_x = std::max(max_x, p.x);
+    min_y = std::min(min_y, p.y);
+    max_y = std::max(max_y, p.y);
+  }
+  --min_x, ++max_x, --min_y, ++max_y;  // a wall all round
+  RgbImage image((max_x - min_x + 1) * kCell, (max_y - min_y + 1) * kCell, Rgb{60, 60, 60});
+  const auto left = [&](PatrolCell p) { return (p.x - min_x) * kCell; };
+  const auto top = [&](PatrolCell p) { return (max_y - p.y) * kCell; };
+  const auto cells = static_cast<std::size_t>(map.cells);
+  std::vector<double> seen(cells, 0.0);
+  if (rollouts > 0 && w.seen.size() == static_cast<std::size_t>(horizon + 1) * cells) {
+    for (std::size_t k = 0; k <= static_cast<std::size_t>(horizon); ++k) {
+      for (std::size_t c = 0; c < cells; ++c) seen[c] += static_cast<double>(w.seen[k * cells + c]);
+    }
+    for (double& s : seen) s /= static_cast<double>(rollouts) * static_cast<double>(horizon + 1);
+  }
+  for (std::int32_t c = 0; c < map.cells; ++c) {
+    const PatrolCell p = map.at[static_cast<std::size_t>(c)];
+    const std::int32_t hall = map.hallway[static_cast<std::size_t>(c)];
+    Rgb colour{250, 245, 230};
+    if (c == map.start) colour = Rgb{150, 220, 150};
+    if (c == map.goal) colour = Rgb{250, 210, 80};
+    if (hall != kHidden) {
+      const bool visible = w.visible[static_cast<std::size_t>(hall * kPatrolHeadings)] != 0;
+      colour = visible ? Rgb{200, 225, 250} : Rgb{215, 215, 215};
+    }
+    const double a = std::min(1.0, 1.5 * seen[static_cast<std::size_t>(c)]) * 0.7;
+    const auto blend = [a](std::uint8_t x, double to) { return static_cast<std::uint8_t>(x * (1.0 - a) + to * a); };
+    colour = Rgb{blend(colour.r, 230.0), blend(colour.g, 40.0), blend(colour.b, 40.0)};
+    image.Fill(left(p) + 1, top(p) + 1, left(p) + kCell - 1, top(p) + kCell - 1, colour);
+  }
+  const Rgb patroller_colour[2] = {Rgb{40, 80, 200}, Rgb{150, 50, 160}};
+  const std::int32_t end = o.end_step >= 0 && o.end_step < mission.steps ? o.end_step + 1 : mission.steps;
+  for (std::int32_t i = 0; i < mission.agents && i < 2; ++i) {
+    std::vector<int> visits(cells, 0);
+    for (std::int32_t t = 0; t < end; ++t) ++visits[static_cast<std::size_t>(map.of_hallway[static_cast<std::size_t>(PatrolCellOf(mission.State(i, t)))])];
+    const int most = std::max(1, *std::max_element(visits.begin(), visits.end()));
+    for (std::size_t c = 0; c < cells; ++c) {
+      if (visits[c] == 0) continue;
+      const PatrolCell p = map.at[c];
+      const int r = 2 + static_cast<int>(5.0 * std::sqrt(static_cast<double>(visits[c]) / most));
+      const int cx = left(p) + (i == 0 ? kCell / 3 : 2 * kCell / 3);
+      const int cy = top(p) + (i == 0 ? kCell / 3 : 2 * kCell / 3);
+      image.Fill(cx - r / 2, cy - r / 2, cx + (r + 1) / 2, cy + (r + 1) / 2, patroller_colour[i]);
+    }
+  }
+  PatrolCell at = map.at[static_cast<std::size_t>(map.start)];
+  for (std::int32_t k = 0; k < o.path_length; ++k) {
+    const PatrolCell next = map.at[static_cast<std::size_t>(o.observer_cells[k])];
+    image.Line(left(at) + kCell / 2, top(at) + kCell / 2, left(next) + kCell / 2, top(next) + kCell / 2, 3,
+               Rgb{220, 30, 30});
+    at = next;
+  }
+  if (o.detected) image.Fill(left(at) + 6, top(at) + 6, left(at) + kCell - 6, top(at) + kCell - 6, Rgb{0, 0, 0});
+  if (!WritePng(path, image)) throw std::invalid_argument("--picture " + path + ": cannot be written");
 }
 
 }  // namespace
@@ -75,6 +210,11 @@ void ValidatePatrolOptions(const PatrolRunOptions& options) {
   }
   if (!(options.cpu_scale > 0.0) || !std::isfinite(options.cpu_scale)) {
     throw std::invalid_argument("--cpu-scale: a positive factor");
+  }
+  if (std::floor(options.observe_seconds / step) >= std::floor(options.time_limit_seconds / step)) {
+    throw std::invalid_argument("--observe " + std::to_string(static_cast<long long>(options.observe_seconds)) +
+                                ": the observation must end at least one 2-second step before the time limit (" +
+                                std::to_string(static_cast<long long>(options.time_limit_seconds)) + " s)");
   }
   if (options.horizon < 1 || options.horizon > 1000 || options.rollouts < 1 || options.rollouts > 100000 ||
       options.warmup < 0 || options.threads < 1) {
@@ -124,6 +264,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   attempt.rollouts = options.rollouts;
   attempt.cpu_scale = options.cpu_scale;
   attempt.random_start = options.method == PatrolMethod::kRandom;
+  attempt.start_rule = options.start_rule;
   const std::size_t mission_steps = static_cast<std::size_t>(attempt.limit_steps) + 1;
   std::vector<std::int32_t> mission_states(kAgents * mission_steps), mission_actions(kAgents * mission_steps);
   const PatrolMissionView mission{kAgents, static_cast<std::int32_t>(mission_steps), mission_states, mission_actions};
@@ -150,6 +291,10 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
       }
       learned.interactions = true;
       return Status::kOk;
+    }
+    if (options.method >= PatrolMethod::kHdemGibbs) {
+      return LearnByHiddenDataEm(options, model, mdps, observed, visible, equilibria, equilibria_count, budget, pool,
+                                 learned, result);
     }
     MirlStarOptions solver;
     solver.interaction = options.method == PatrolMethod::kMirlStar     ? InteractionHandling::kIgnore
@@ -208,6 +353,10 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
                          workspace, observed, result.outcome),
         "the attempt");
 
+  if (!options.picture.empty()) {
+    DrawPatrolPicture(options.picture, map, mission, workspace, options.method == PatrolMethod::kRandom ? 0 : attempt.rollouts,
+                      attempt.horizon, result.outcome);
+  }
   result.learner_status = result.outcome.learner_status == Status::kOk ? "ok" : StatusMessage(result.outcome.learner_status);
   for (std::int32_t i = 0; i < observed.size(); ++i) {
     for (const Step& x : observed.Trajectory(i)) result.observed_steps += x.state_observed() ? 1 : 0;

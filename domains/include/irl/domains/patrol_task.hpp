@@ -38,10 +38,14 @@
 ///    the time-extended MDP: moving into a cell seen with probability p ends the attempt with
 ///    -10 (the detection reward of section 7.1.1) with probability p; reaching the goal unseen
 ///    ends it with +10; a step is discounted by 0.99, so of two safe plans the earlier arrival is
-///    preferred. With one projection p is 0 or 1 and this is the dissertation's MDP. Because the
-///    observer may wait at its safe start, the value at the start at the present step is the best
-///    over every later start, and the start the issue asks for (the earliest with positive value)
-///    is where the plan first leaves the start cell.
+///    preferred. With one projection p is 0 or 1 and this is the dissertation's MDP. The plan also
+///    keeps, for every step, the value of leaving the start then (PatrolPlan::leave). By default
+///    (PatrolStartRule::kBestValue) the observer leaves when the plan's own policy does, which
+///    maximises the discounted value over every start, as Algorithm 1's loop keeps the start of
+///    the best value. kEarliestPositive leaves at the earliest step whose value is positive: with
+///    one projection that is the earliest start the forecast calls safe, but with many it takes
+///    the first start with more than about even odds, and on the small map it reaches the goal
+///    less often (tests/host/patrol_attempt_test.cpp).
 
 #include <array>
 #include <cstddef>
@@ -497,12 +501,16 @@ struct PatrolPlanOptions {
 };
 
 /// The plan: value[k * cells + c] of being unseen in cell c at step now + k (k = 0..horizon), and
-/// move[k * cells + c] (k < horizon) the move (0 stay, 1..4 north, east, south, west) that attains it.
+/// move[k * cells + c] (k < horizon) the move (0 stay, 1..4 north, east, south, west) that attains
+/// it; leave[k] (k < horizon) the value of leaving the start at step now + k by leave_move[k],
+/// the best move out of it (-1e300 if the start has no way out).
 struct PatrolPlan {
   std::int32_t cells = 0;
   std::int32_t horizon = 0;
   std::span<double> value{};
   std::span<std::int8_t> move{};
+  std::span<double> leave{};
+  std::span<std::int8_t> leave_move{};
   [[nodiscard]] double Value(std::int32_t k, std::int32_t c) const {
     return value[static_cast<std::size_t>(k) * static_cast<std::size_t>(cells) + static_cast<std::size_t>(c)];
   }
@@ -523,7 +531,7 @@ struct PatrolPlan {
   const auto horizon = static_cast<std::size_t>(forecast.horizon);
   if (forecast.cells != map.cells || forecast.horizon < 1 || plan.cells != map.cells ||
       plan.horizon != forecast.horizon || plan.value.size() != (horizon + 1) * cells ||
-      plan.move.size() != horizon * cells) {
+      plan.move.size() != horizon * cells || plan.leave.size() != horizon || plan.leave_move.size() != horizon) {
     return Status::kInvalidArgument;
   }
   for (std::size_t c = 0; c < cells; ++c) plan.value[horizon * cells + c] = 0.0;
@@ -531,6 +539,8 @@ struct PatrolPlan {
     for (std::int32_t c = 0; c < map.cells; ++c) {
       double best = -1e300;
       std::int32_t best_move = 0;
+      double leave = -1e300;
+      std::int32_t leave_move = 0;
       for (std::int32_t m = 0; m < kPatrolObserverMoves; ++m) {
         const std::int32_t to = map.Move(c, m);
         if (to == kHidden) continue;
@@ -542,6 +552,14 @@ struct PatrolPlan {
           best = q;
           best_move = m;
         }
+        if (m > 0 && q > leave) {
+          leave = q;
+          leave_move = m;
+        }
+      }
+      if (c == map.start) {
+        plan.leave[k] = leave;
+        plan.leave_move[k] = static_cast<std::int8_t>(leave_move);
       }
       plan.value[k * cells + static_cast<std::size_t>(c)] = best;
       plan.move[k * cells + static_cast<std::size_t>(c)] = static_cast<std::int8_t>(best_move);
@@ -562,29 +580,39 @@ struct PatrolAttemptOutcome {
   std::int32_t first_forecast_step = -1;  ///< mission step of the first forecast (after learning)
   std::int32_t start_step = -1;    ///< mission step at which the observer left its start
   std::int32_t end_step = -1;      ///< mission step of the goal, the detection, or the time limit
-  std::int32_t observer_cells[512]{};  ///< the observer's cell at steps start_step .. end_step (capped)
+  std::int32_t observer_cells[512]{};  ///< the observer's cell at steps start_step + 1 .. end_step (capped)
   std::int32_t path_length = 0;
   Status learner_status = Status::kOk;  ///< what the learner returned (an attempt goes on without its answer)
 };
 
 /// Walks `plan` from the start at mission step origin + k0 (plan step k0) and judges it against
 /// the patrollers' true run: the observer is seen in a cell (not its start) that a patroller sees
-/// at the same step. Ends at the goal, at a detection, when the mission's time limit
-/// (`limit` steps) or the plan's horizon runs out (timed out). O(horizon N).
+/// at the same step. With `depart` >= k0 it waits at the start until plan step `depart` and
+/// leaves by plan.leave_move[depart]; with depart < 0 it follows the plan's moves from k0. After
+/// leaving it follows the plan's moves. Ends at the goal, at a detection, or timed out when the
+/// mission's time limit (`limit` steps, end_step = limit) or the plan's horizon runs out. O(horizon N).
 inline void ExecutePatrolPlan(const PatrolTaskMap& map, const PatrolViewTable& views, const PatrolMissionView& mission,
                               const PatrolPlan& plan, std::int32_t origin, std::int32_t k0, std::int32_t limit,
-                              PatrolAttemptOutcome& out) {
+                              PatrolAttemptOutcome& out, std::int32_t depart = -1) {
   std::int32_t c = map.start;
   out.path_length = 0;
+  const std::int32_t last = limit < mission.steps ? limit : mission.steps;
   for (std::int32_t k = k0; k < plan.horizon; ++k) {
     const std::int32_t t = origin + k + 1;
-    const std::int32_t to = map.Move(c, plan.Move(k, c));
-    if (c == map.start && to != map.start && out.start_step < 0) out.start_step = t - 1;
-    if (t >= limit || t >= mission.steps) {
+    if (t >= last) {
+      out.timed_out = true;
+      out.end_step = last;
+      return;
+    }
+    std::int32_t m = plan.Move(k, c);
+    if (c == map.start && depart >= 0) m = k < depart ? 0 : plan.leave_move[static_cast<std::size_t>(k)];
+    const std::int32_t to = map.Move(c, m);
+    if (to == kHidden) {  // a leave move of a start without a way out
       out.timed_out = true;
       out.end_step = t;
       return;
     }
+    if (c == map.start && to != map.start && out.start_step < 0) out.start_step = t - 1;
     c = to;
     if (out.start_step >= 0 && out.path_length < static_cast<std::int32_t>(sizeof(out.observer_cells) / sizeof(std::int32_t))) {
       out.observer_cells[out.path_length++] = c;
@@ -605,8 +633,14 @@ inline void ExecutePatrolPlan(const PatrolTaskMap& map, const PatrolViewTable& v
     }
   }
   out.timed_out = true;
-  out.end_step = origin + plan.horizon;
+  out.end_step = origin + plan.horizon < last ? origin + plan.horizon : last;
 }
+
+/// When the observer leaves its start, given a plan (see the file comment).
+enum class PatrolStartRule : std::uint8_t {
+  kEarliestPositive,  ///< the earliest step at which leaving has a positive value
+  kBestValue,         ///< when the plan's own policy leaves (the best discounted value)
+};
 
 /// Settings of one attempt (Algorithm 1).
 struct PatrolAttemptOptions {
@@ -621,6 +655,7 @@ struct PatrolAttemptOptions {
   /// The Random baseline: no learning and no forecast; wait a uniform number of steps in
   /// [0, horizon) after the observation and walk the shortest path.
   bool random_start = false;
+  PatrolStartRule start_rule = PatrolStartRule::kBestValue;
   PatrolPlanOptions plan{};
   [[nodiscard]] Status Validate() const {
     IRL_RETURN_IF_ERROR(plan.Validate());
@@ -657,6 +692,8 @@ struct PatrolObserverWorkspace {
   std::span<std::uint32_t> seen{};
   std::span<double> plan_values{};
   std::span<std::int8_t> plan_moves{};
+  std::span<double> plan_leave{};
+  std::span<std::int8_t> plan_leave_moves{};
   std::span<std::uint8_t> visible{};
   std::span<std::int32_t> profiles{};        ///< E x N: a learned mixture's profiles
   std::span<double> omega{};                 ///< E
@@ -673,7 +710,8 @@ struct PatrolObserverWorkspace {
            ArenaBytes<double>(z.rows()) + ArenaBytes<double>(states) + ArenaBytes<std::int32_t>(states) +
            ArenaBytes<double>(n * z.rows()) + ArenaBytes<SamplingWorkspace>(n) + n * SamplingWorkspace::Bytes(z) +
            ValueIterationWorkspace::Bytes(z.states) + ArenaBytes<std::uint32_t>((h + 1) * cells) +
-           ArenaBytes<double>((h + 1) * cells) + ArenaBytes<std::int8_t>(h * cells) +
+           ArenaBytes<double>((h + 1) * cells) + ArenaBytes<std::int8_t>(h * cells) + ArenaBytes<double>(h) +
+           ArenaBytes<std::int8_t>(h) +
            ArenaBytes<std::uint8_t>(states) + ArenaBytes<std::int32_t>(e * n) + ArenaBytes<double>(e) +
            ArenaBytes<std::uint32_t>(e);
   }
@@ -700,6 +738,8 @@ struct PatrolObserverWorkspace {
     seen = arena.Allocate<std::uint32_t>((h + 1) * cells);
     plan_values = arena.Allocate<double>((h + 1) * cells);
     plan_moves = arena.Allocate<std::int8_t>(h * cells);
+    plan_leave = arena.Allocate<double>(h);
+    plan_leave_moves = arena.Allocate<std::int8_t>(h);
     visible = arena.Allocate<std::uint8_t>(states);
     profiles = arena.Allocate<std::int32_t>(e * width);
     omega = arena.Allocate<double>(e);
@@ -717,9 +757,10 @@ struct PatrolObserverWorkspace {
 ///     with `seconds()` and charges the time times cpu_scale to the mission; it predicts each
 ///     agent by the optimal policy of its learned weights (value iteration on `mdps[i]`);
 ///  3. at the first step after the computing, it forecasts from the last sightings before that
-///     step and plans; the planning is charged too; if the plan's value at the start at the step
-///     the computing ends is positive, it follows the plan from there; otherwise it waits a step
-///     (and keeps watching) and forecasts again, until the time limit.
+///     step and plans; the planning is charged too; from the step the computing ends it looks for
+///     a start by options.start_rule (the earliest step at which leaving has a positive value, or
+///     a positive value of the plan's own policy) and, if there is one, waits and walks the plan;
+///     otherwise it waits a step (and keeps watching) and forecasts again, until the time limit.
 /// Returns kOk with the outcome in `out`; a failing learner is recorded in out.learner_status and
 /// the attempt goes on with the weights it left. Fails (kInvalidArgument, kInvalidOptions,
 /// kCapacityExceeded) on bad inputs.
@@ -732,7 +773,10 @@ template <class Learn, class Clock>
   IRL_RETURN_IF_ERROR(options.Validate());
   const int n = model.agents;
   const auto width = static_cast<std::size_t>(n);
-  if (w.agents != n || mdps.size() != width || mission.agents != n) return Status::kInvalidArgument;
+  if (w.agents != n || mdps.size() != width || mission.agents != n || mdps.empty() ||
+      w.weights.size() != width * static_cast<std::size_t>(mdps[0].num_features())) {
+    return Status::kInvalidArgument;
+  }
   for (const MdpView& m : mdps) {
     if (m.num_states() != kPatrolStates || m.sizes.rows() != w.reward.size()) return Status::kInvalidArgument;
   }
@@ -745,12 +789,13 @@ template <class Learn, class Clock>
   const double limit_seconds = static_cast<double>(options.limit_steps) * options.step_seconds;
   const std::int32_t limit = options.limit_steps < mission.steps ? options.limit_steps : mission.steps;
   PatrolForecast forecast{map.cells, options.horizon, 0, w.seen};
-  PatrolPlan plan{map.cells, options.horizon, w.plan_values, w.plan_moves};
+  PatrolPlan plan{map.cells, options.horizon, w.plan_values, w.plan_moves, w.plan_leave, w.plan_leave_moves};
   if (forecast.seen.size() != static_cast<std::size_t>(options.horizon + 1) * static_cast<std::size_t>(map.cells)) {
     return Status::kInvalidArgument;
   }
   const auto steps_at = [&](double s) {
     const double k = s / options.step_seconds;
+    if (!(k < static_cast<double>(limit))) return limit;  // also NaN
     auto whole = static_cast<std::int32_t>(k);
     if (static_cast<double>(whole) < k) ++whole;
     return whole;
@@ -802,7 +847,7 @@ template <class Learn, class Clock>
     if (now >= limit) {
       out.timed_out = true;
       out.end_step = limit;
-      out.mission_seconds = mission_seconds;
+      out.mission_seconds = static_cast<double>(limit) * options.step_seconds;
       return Status::kOk;
     }
     if (out.first_forecast_step < 0) out.first_forecast_step = now;
@@ -817,8 +862,17 @@ template <class Learn, class Clock>
     ++out.plans;
     mission_seconds += planning * options.cpu_scale;
     const std::int32_t k0 = steps_at(mission_seconds) - now;
-    if (k0 < options.horizon && plan.Value(k0, map.start) > 0.0) {
-      ExecutePatrolPlan(map, views, mission, plan, now, k0, limit, out);
+    std::int32_t depart = -1;
+    if (options.start_rule == PatrolStartRule::kEarliestPositive) {
+      for (std::int32_t k = k0 > 0 ? k0 : 0; k < options.horizon && depart < 0; ++k) {
+        if (plan.leave[static_cast<std::size_t>(k)] > 0.0) depart = k;
+      }
+    }
+    const bool found = options.start_rule == PatrolStartRule::kEarliestPositive
+                           ? depart >= 0
+                           : k0 < options.horizon && plan.Value(k0, map.start) > 0.0;
+    if (found) {
+      ExecutePatrolPlan(map, views, mission, plan, now, k0, limit, out, depart);
       out.mission_seconds = static_cast<double>(out.end_step) * options.step_seconds;
       return Status::kOk;
     }

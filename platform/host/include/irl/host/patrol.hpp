@@ -22,6 +22,11 @@ enum class PatrolMethod : std::uint8_t {
   kMirlStar,     ///< mIRL*: interactions neither learned nor predicted
   kMirlStarNe,   ///< mIRL*+ne: the equilibrium played is given
   kMirlStarInt,  ///< mIRL*+Int: every pure equilibrium weighed, the most likely one predicted
+  kHdemGibbs,    ///< multi-agent Hidden Data EM (section 6.3, equilibrium known), Gibbs E-step
+  kHdemBlocked,  ///< ... blocked Gibbs: one agent's state and action at a step
+  kHdemMaBlocked,  ///< ... multi-agent blocked Gibbs: every agent's state and action at a step
+  kHdemBlocked3,   ///< ... blocked Gibbs over three steps of one agent
+  kMhdemInt,       ///< multi-agent Hidden Data EM that also learns the equilibrium (blocked Gibbs)
 };
 
 struct PatrolMethodEntry {
@@ -37,6 +42,15 @@ inline constexpr PatrolMethodEntry kPatrolMethods[] = {
     {"mirl-star-ne", PatrolMethod::kMirlStarNe, "mIRL*+ne: the equilibrium played given, weights learned"},
     {"mirl-star-int", PatrolMethod::kMirlStarInt,
      "mIRL*+Int: every pure equilibrium weighed by omega; the one of the largest omega predicted"},
+    {"hdem-gibbs", PatrolMethod::kHdemGibbs, "multi-agent Hidden Data EM, equilibrium given, Gibbs E-step (section 7.2)"},
+    {"hdem-blocked", PatrolMethod::kHdemBlocked,
+     "multi-agent Hidden Data EM, equilibrium given, blocked Gibbs: one agent's state and action at a step"},
+    {"hdem-ma-blocked", PatrolMethod::kHdemMaBlocked,
+     "multi-agent Hidden Data EM, equilibrium given, multi-agent blocked Gibbs: every agent at a step"},
+    {"hdem-blocked-3", PatrolMethod::kHdemBlocked3,
+     "multi-agent Hidden Data EM, equilibrium given, blocked Gibbs over three steps of one agent"},
+    {"mhdem-int", PatrolMethod::kMhdemInt,
+     "multi-agent Hidden Data EM that learns the equilibrium too (blocked Gibbs; beyond the dissertation)"},
 };
 
 /// The entry of `name`, or nullptr.
@@ -60,6 +74,10 @@ struct PatrolRunOptions {
   /// mirl-star-int: draw each projection's equilibrium by omega (the mixture of Eq. 6.6) instead
   /// of predicting with the equilibrium of the largest omega only.
   bool equilibrium_mixture = false;
+  /// When the observer leaves its start (domains/patrol_task.hpp).
+  PatrolStartRule start_rule = PatrolStartRule::kBestValue;
+  /// When not empty, a PNG of the attempt is written here (docs/patrol.md: the picture).
+  std::string picture;
   /// A clock that returns 0 always: the computing costs no mission time, so that an attempt is
   /// the same on every machine (tests); the measured seconds are then reported as 0.
   bool frozen_clock = false;
