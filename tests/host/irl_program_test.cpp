@@ -965,6 +965,7 @@ TEST_F(IrlProgram, PatrolRunsOneAttemptAndPrintsItsSummary) {
                                         "mirl-star-ne, mirl-star-int, hdem-gibbs, hdem-blocked, hdem-ma-blocked, "
                                         "hdem-blocked-3, mhdem-int");
   ExpectBadInput("patrol --start soon", "irl: --start soon: best or earliest");
+  ExpectBadInput("patrol --method mirl-star --l2 1", "irl: --l2: mirl-star does not use it (only the Hidden Data EM methods)");
   ExpectBadInput("patrol --map large", "irl: --map large: the maps are: small");
   ExpectBadInput("patrol --observe 1300 --method random",
                  "irl: --observe 1300: the observation must end before the time limit (1200 s)");

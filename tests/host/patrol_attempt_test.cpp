@@ -4,7 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <memory>
+#include <span>
 #include <stdexcept>
+#include <vector>
+
+#include "irl/irl.hpp"
 
 namespace irl::host {
 namespace {
@@ -60,6 +66,59 @@ TEST(PatrolAttempt, LeavingAtTheEarliestPositiveStartReachesTheGoalLessOften) {
     earliest += RunPatrolAttempt(o).outcome.goal_reached ? 1 : 0;
   }
   EXPECT_EQ(earliest, 17);
+}
+
+/// Where a patroller that always succeeds turns back when it follows the optimal policy of
+/// `weights` from cell 4 facing east: the hallway cells at which its walk changes direction.
+std::vector<std::int32_t> TurningCells(std::span<const double> weights) {
+  auto mdp = std::make_unique<PatrolMdp>();
+  PatrolOptions options;
+  options.success_probability = 1.0;
+  EXPECT_EQ(BuildPatrolMdp(options, *mdp), Status::kOk);
+  std::vector<double> reward(mdp->view().sizes.rows()), values(kPatrolStates), scratch(kPatrolStates);
+  std::vector<std::int32_t> policy(kPatrolStates);
+  EXPECT_EQ(ComputeReward(mdp->view(), weights, reward), Status::kOk);
+  ValueIterationWorkspace vi;
+  vi.next_values = scratch;
+  EXPECT_EQ(SolveValueIteration(mdp->view(), reward, {}, vi, values, policy, nullptr), Status::kOk);
+  std::vector<std::int32_t> cells;
+  std::int32_t s = PatrolState(4, PatrolHeading::kEast);
+  for (int t = 0; t < 120; ++t) {
+    s = PatrolIntendedNext(s, static_cast<PatrolAction>(policy[static_cast<std::size_t>(s)]));
+    if (cells.empty() || cells.back() != PatrolCellOf(s)) cells.push_back(PatrolCellOf(s));
+  }
+  std::vector<std::int32_t> turns;
+  for (std::size_t k = 1; k + 1 < cells.size(); ++k) {
+    if ((cells[k] - cells[k - 1]) * (cells[k + 1] - cells[k]) < 0) turns.push_back(cells[k]);
+  }
+  std::sort(turns.begin(), turns.end());
+  turns.erase(std::unique(turns.begin(), turns.end()), turns.end());
+  return turns;
+}
+
+TEST(R13PatrolHiddenDataEm, AWeakPriorLetsHiddenDataEmFindWhereThePatrollersTurn) {
+  // One 90-step observation per patroller: under irl learn's prior (precision 3) Hidden Data EM's
+  // weights predict patrollers that turn at the corners and walk the vertical hallway only;
+  // under the patrol's default (0.03) most turn at the goal cells 3 and 27, as the true ones do.
+  // On seeds 1-10 (20 patrollers): 13 and 0 turn at 3 and 27; on seeds 1-4 (8 patrollers) 5 and 0.
+  EXPECT_EQ(TurningCells(kPatrolTrueWeights), (std::vector<std::int32_t>{3, 27}));
+  int weak = 0, strong = 0;
+  for (int seed = 1; seed <= 4; ++seed) {
+    PatrolRunOptions o = Frozen(PatrolMethod::kHdemGibbs, static_cast<std::uint64_t>(seed));
+    EXPECT_EQ(o.l2, 0.03);
+    const PatrolRunResult a = RunPatrolAttempt(o);
+    o.l2 = 3.0;
+    const PatrolRunResult b = RunPatrolAttempt(o);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const auto route = [&](const PatrolRunResult& r) {
+        return TurningCells(std::span<const double>(r.weights).subspan(i * kPatrolFeatures, kPatrolFeatures));
+      };
+      weak += route(a) == std::vector<std::int32_t>{3, 27} ? 1 : 0;
+      strong += route(b) == std::vector<std::int32_t>{3, 27} ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(weak, 5);
+  EXPECT_EQ(strong, 0);
 }
 
 TEST(PatrolAttempt, TheSummaryHasTheOutcomeTheWeightsAndTheAccuracy) {

@@ -1282,7 +1282,8 @@ constexpr const char* kPatrolCsvHeader =
 std::string PatrolSettingsColumns(const PatrolCommandOptions& o) {
   return o.map + "," + o.method + (o.equilibrium_mixture ? "-mixture" : "") + "," + Number(o.observe) + "," + Number(o.observability) + "," +
          std::to_string(o.rollouts) + "," + std::to_string(o.horizon) + "," + Number(o.cpu_scale) + "," +
-         Number(o.time_limit) + "," + o.start + "," + (o.no_clock ? "none" : "measured");
+         Number(o.time_limit) + "," + o.start + "," + (o.no_clock ? "none" : "measured") +
+         (o.l2_given ? ";l2=" + Number(o.l2) : "");
 }
 
 std::string PatrolCsvRow(const PatrolCommandOptions& o, std::uint64_t seed, const host::PatrolRunResult& r) {
@@ -1405,6 +1406,7 @@ host::PatrolRunOptions PatrolRun(const PatrolCommandOptions& options, const host
   run.frozen_clock = options.no_clock;
   run.equilibrium_mixture = options.equilibrium_mixture;
   run.picture = options.picture;
+  run.l2 = options.l2;
   run.start_rule = options.start == "earliest" ? PatrolStartRule::kEarliestPositive : PatrolStartRule::kBestValue;
   return run;
 }
@@ -1425,6 +1427,9 @@ void RunPatrol(const PatrolCommandOptions& options) {
   const host::PatrolMethodEntry* method = host::FindPatrolMethod(options.method);
   if (method == nullptr) {
     throw BadInput("--method " + options.method.substr(0, 40) + ": the methods are " + host::PatrolMethodNames());
+  }
+  if (options.l2_given && method->method < host::PatrolMethod::kHdemGibbs) {
+    throw BadInput("--l2: " + options.method + " does not use it (only the Hidden Data EM methods)");
   }
   if (options.start != "earliest" && options.start != "best") {
     throw BadInput("--start " + options.start.substr(0, 40) + ": best or earliest");

@@ -130,6 +130,8 @@ struct PatrolCommandOptions {
   bool no_clock = false;
   bool equilibrium_mixture = false;
   std::string picture;  ///< --picture FILE.png
+  double l2 = 0.03;     ///< --l2, the Hidden Data EM methods (host::PatrolRunOptions::l2)
+  bool l2_given = false;
   std::string start = "best";  ///< --start best|earliest
   std::string out;
   int trials = 0;    ///< --trials N: attempts with seeds seed .. seed + N - 1

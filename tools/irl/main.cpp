@@ -285,6 +285,10 @@ int Run(int argc, char** argv) {
   patrol_cmd->add_option("--start", patrol.start,
                          "when the observer leaves its vantage point: best (when the plan of the best discounted value "
                          "leaves, the default) or earliest (the first step at which leaving has a positive value)");
+  patrol_cmd->add_option("--l2", patrol.l2,
+                         "the Hidden Data EM methods: precision of the M-step's Gaussian prior on the weights "
+                         "(default 0.03, chosen for the patrol's single observation; irl learn's is 3)")
+      ->check(CLI::NonNegativeNumber);
   patrol_cmd->add_option("--picture", patrol.picture,
                          "draw the attempt as a PNG: the map, what the observer sees, the last forecast, the "
                          "patrollers' visits and the observer's walk");
@@ -358,6 +362,7 @@ int Run(int argc, char** argv) {
   if (example_cmd->parsed()) irl::tools::RunExample(example);
   if (patrol_cmd->parsed()) {
     patrol.seed = irl::tools::ParseSeed(patrol_seed);
+    patrol.l2_given = patrol_cmd->count("--l2") > 0;
     irl::tools::RunPatrol(patrol);
   }
   return 0;

@@ -58,6 +58,7 @@ Status LearnByHiddenDataEm(const PatrolRunOptions& options, const InteractionMod
                                                                           : JointSampler::kBlocked;
   solver.gibbs.seed = Stream(options.seed, kStreamLearner);
   solver.max_iterations = options.method == PatrolMethod::kHdemBlocked3 ? 3 : 7;
+  solver.m_step.l2 = options.l2;
   if (learn_equilibrium) {
     solver.equilibria = equilibria;
   } else {
@@ -208,6 +209,7 @@ void ValidatePatrolOptions(const PatrolRunOptions& options) {
   if (!(options.observability >= 0.0 && options.observability <= 1.0)) {
     throw std::invalid_argument("--observability: a fraction of the hallway in [0, 1]");
   }
+  if (!(options.l2 >= 0.0) || !std::isfinite(options.l2)) throw std::invalid_argument("--l2: a precision >= 0");
   if (!(options.cpu_scale > 0.0) || !std::isfinite(options.cpu_scale)) {
     throw std::invalid_argument("--cpu-scale: a positive factor");
   }
