@@ -129,6 +129,26 @@ TEST(MirlStarNe, ModellingTheInteractionBeatsIgnoringIt) {
   EXPECT_LT(plain, ne - 0.03);
 }
 
+TEST(MirlStarInt, WithOneCandidateEquilibriumItIsMirlStarNe) {
+  // Eq. 6.6 with a single equilibrium, weighted 1, is Eq. 6.4: the same objective at every point,
+  // so the same search and the same weights, bit for bit. (On the patrol task mIRL*+Int learns
+  // worse routes than mIRL*+ne; this shows the weighing code adds nothing of its own when the
+  // choice is made for it, so the difference comes from the other candidates.)
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  for (const std::int32_t g : {0, 3}) {
+    const auto set = Demonstrations(world, g);
+    const std::span<const std::int32_t> truth(kEquilibria.data() + 2 * g, 2);
+    const Solved ne = Solve(world, *set, InteractionHandling::kKnownEquilibrium, truth);
+    const Solved one = Solve(world, *set, InteractionHandling::kWeighted, truth);
+    ASSERT_EQ(ne.status, Status::kOk);
+    ASSERT_EQ(one.status, Status::kOk);
+    EXPECT_EQ(one.omega, (std::vector<double>{1.0}));
+    EXPECT_EQ(one.weights, ne.weights) << g;
+    EXPECT_EQ(one.summary.optimizer.evaluations, ne.summary.optimizer.evaluations) << g;
+  }
+}
+
 // Runs the tasks in reverse order, as another schedule of threads might.
 void Reversed(void*, std::int32_t count, void* task, void (*body)(void*, std::int32_t)) {
   for (std::int32_t i = count; i-- > 0;) body(task, i);
