@@ -471,8 +471,7 @@ TEST(ExecutePatrolPlan, TheJudgeUsesTheTruePatrollersAndForgivesTheStart) {
 /// One attempt with a learner that returns the true weights and equilibrium (Known Policy).
 struct Attempt {
   Attempt() : mission(2, 601) {
-    const PatrolInteraction game;
-    model = game.model(2);
+    model = game.model(2);  // a view of `game`, which lives as long as the attempt
     Rng rng(5);
     EXPECT_EQ(SimulatePatrolMission(model, patrollers.agents(), 60, rng, mission.view), Status::kOk);
     EXPECT_EQ(workspace.Create(arena, patrollers.mdps[0].sizes, 2, Map(), 60), Status::kOk);
@@ -495,6 +494,7 @@ struct Attempt {
         [&]() { return clock += step_of_clock; }, rng, workspace, observed, out);
   }
   Patrollers patrollers;
+  const PatrolInteraction game;
   InteractionModel model;
   Mission mission;
   const PatrolViewTable views{Map()};
