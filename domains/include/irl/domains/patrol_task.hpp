@@ -29,7 +29,8 @@
 ///  - The observer moves one cell per step (north, east, south or west into an open cell, or it
 ///    stays), and its moves always succeed: its own MDP has no heading, because whether it is
 ///    seen depends on the patrollers' headings, not on its own.
-///  - Detection (DESIGN.md): seen in the patroller's own cell, or ahead of its heading in its row
+///  - Detection (the project's settled reading of the dissertation's experiment code): seen in the
+///    patroller's own cell, or ahead of its heading in its row
 ///    or column within the detection distance with no wall between (6 cells, section 7.3).
 ///    The start cell is safe: L "has obtained a vantage point from which it can observe the other
 ///    two robots without being detected".
@@ -644,7 +645,7 @@ enum class PatrolStartRule : std::uint8_t {
 
 /// Settings of one attempt (Algorithm 1).
 struct PatrolAttemptOptions {
-  double step_seconds = 2.0;        ///< mission seconds per step (DESIGN.md)
+  double step_seconds = 2.0;        ///< mission seconds per step (section 7.2: "Timesteps are two seconds long")
   std::int32_t observe_steps = 90;  ///< observation time, in steps (180 s)
   std::int32_t limit_steps = 600;   ///< the time limit from the start of observation (20 min)
   std::int32_t horizon = 60;        ///< steps of the time-extended MDP
