@@ -34,7 +34,7 @@ void BM_PatrolDecision(benchmark::State& state) {
     learning += o.learning_seconds;
     plan += one_plan;
     reached += o.goal_reached ? 1.0 : 0.0;
-    for (const double x : r.lba) lba += x / static_cast<double>(r.lba.size());
+    lba += r.MeanLba();
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["learning_s"] = learning / n;

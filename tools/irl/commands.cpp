@@ -1288,8 +1288,6 @@ std::string PatrolSettingsColumns(const PatrolCommandOptions& o) {
 
 std::string PatrolCsvRow(const PatrolCommandOptions& o, std::uint64_t seed, const host::PatrolRunResult& r) {
   const PatrolAttemptOutcome& x = r.outcome;
-  double lba = 0.0;
-  for (const double v : r.lba) lba += v / static_cast<double>(r.lba.size());
   std::string equilibrium;
   for (const std::int32_t k : r.equilibrium) {
     if (!equilibrium.empty()) equilibrium += ' ';
@@ -1298,7 +1296,7 @@ std::string PatrolCsvRow(const PatrolCommandOptions& o, std::uint64_t seed, cons
   const auto round3 = [](double v) { return Number(std::round(v * 1000.0) / 1000.0); };
   return PatrolSettingsColumns(o) + "," + std::to_string(seed) + "," + (x.goal_reached ? "1" : "0") + "," +
          (x.detected ? "1" : "0") + "," + (x.timed_out ? "1" : "0") + "," + round3(x.mission_seconds) + "," +
-         round3(x.learning_seconds) + "," + round3(x.planning_seconds) + "," + (r.lba.empty() ? "" : Number(lba)) +
+         round3(x.learning_seconds) + "," + round3(x.planning_seconds) + "," + (r.lba.empty() ? "" : Number(r.MeanLba())) +
          "," + std::to_string(x.start_step) + "," + std::to_string(x.end_step) + "," + equilibrium + "\n";
 }
 
@@ -1478,6 +1476,8 @@ void RunPatrol(const PatrolCommandOptions& options) {
   const int resumed = static_cast<int>(mine.size());
   if (resumed > 0) progress.Report(std::to_string(resumed) + " of " + std::to_string(options.trials) +
                                    " attempts already in " + options.csv);
+  int reached_so_far = 0;
+  for (const PatrolCsvAttempt& m : mine) reached_so_far += m.goal_reached ? 1 : 0;
   for (int k = 0; k < options.trials; ++k) {
     if (have[static_cast<std::size_t>(k)]) continue;
     const std::uint64_t seed = options.seed + static_cast<std::uint64_t>(k);
@@ -1491,18 +1491,15 @@ void RunPatrol(const PatrolCommandOptions& options) {
     a.detected = r.outcome.detected;
     a.timed_out = r.outcome.timed_out;
     a.learning_seconds = r.outcome.learning_seconds;
-    double lba = 0.0;
-    for (const double v : r.lba) lba += v / static_cast<double>(r.lba.size());
-    a.lba = r.lba.empty() ? -1.0 : lba;
+    a.lba = r.lba.empty() ? -1.0 : r.MeanLba();
     mine.push_back(a);
-    int reached = 0;
-    for (const PatrolCsvAttempt& m : mine) reached += m.goal_reached ? 1 : 0;
+    reached_so_far += a.goal_reached ? 1 : 0;
     const int finished = static_cast<int>(mine.size());
     const int width = 30;
     const int filled = finished * width / options.trials;
     progress.Report("[" + std::string(static_cast<std::size_t>(filled), '#') +
                     std::string(static_cast<std::size_t>(width - filled), '.') + "] " + std::to_string(finished) + "/" +
-                    std::to_string(options.trials) + ", " + std::to_string(reached) + " reached the goal");
+                    std::to_string(options.trials) + ", " + std::to_string(reached_so_far) + " reached the goal");
   }
   int reached = 0, detected = 0, timed_out = 0, with_lba = 0;
   double lba = 0.0, learning = 0.0;

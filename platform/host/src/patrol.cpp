@@ -406,9 +406,7 @@ std::string PatrolResultJson(const PatrolRunOptions& options, const PatrolRunRes
   j["plans"] = o.plans;
   j["start_step"] = o.start_step;
   j["end_step"] = o.end_step;
-  double lba = 0.0;
-  for (const double x : result.lba) lba += x / static_cast<double>(result.lba.size());
-  j["lba"] = result.lba.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(lba);
+  j["lba"] = result.lba.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(result.MeanLba());
   j["lba_per_patroller"] = result.lba;
   nlohmann::ordered_json weights = nlohmann::ordered_json::array();
   for (std::int32_t i = 0; i < result.agents && !result.weights.empty(); ++i) {

@@ -103,6 +103,13 @@ struct PatrolRunResult {
   std::int32_t agents = 2;
   std::int32_t features = kPatrolFeatures;
   std::string learner_status = "ok";
+
+  /// The LBA averaged over the patrollers; 0 when there is none (random).
+  [[nodiscard]] double MeanLba() const {
+    double mean = 0.0;
+    for (const double x : lba) mean += x / static_cast<double>(lba.size());
+    return mean;
+  }
 };
 
 /// Throws std::invalid_argument with a one-line message naming the flag if `options` cannot run.
