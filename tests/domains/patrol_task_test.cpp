@@ -325,16 +325,26 @@ TEST(ForecastPatrol, OnDeterministicMovesOneProjectionFromTheLastSightingIsTheTr
   for (std::int32_t t = seen.step + 1; t < now; ++t) EXPECT_EQ(visible[static_cast<std::size_t>(mission.view.State(0, t))], 0);
   const PatrolViewTable views(Map());
   Planning p(60);
+  std::vector<std::int32_t> positions(61, -7);
+  p.forecast.positions = positions;
   ASSERT_EQ(ForecastPatrol(model, patroller.agents(), false, views, std::span<const PatrolSighting>(&seen, 1), now, 1, rng,
                            p.forecast),
             Status::kOk);
   for (std::int32_t k = 0; k <= 60; ++k) {
+    // The recorded projection is the patroller's true path.
+    ASSERT_EQ(positions[static_cast<std::size_t>(k)], mission.view.State(0, now + k)) << "step " << now + k;
     const PatrolCellSet& truth = views.seen[static_cast<std::size_t>(mission.view.State(0, now + k))];
     for (std::int32_t c = 0; c < Map().cells; ++c) {
       ASSERT_EQ(p.forecast.Probability(k, c), truth.Contains(c) ? 1.0 : 0.0) << "step " << now + k << " cell " << c;
     }
   }
-  // A sighting at or after `now` is refused.
+  // Room for positions of another length is refused, as is a sighting at or after `now`.
+  std::vector<std::int32_t> short_positions(60);
+  p.forecast.positions = short_positions;
+  EXPECT_EQ(ForecastPatrol(model, patroller.agents(), false, views, std::span<const PatrolSighting>(&seen, 1), now, 1, rng,
+                           p.forecast),
+            Status::kInvalidArgument);
+  p.forecast.positions = {};
   const PatrolSighting late{now, seen.state};
   EXPECT_EQ(ForecastPatrol(model, patroller.agents(), false, views, std::span<const PatrolSighting>(&late, 1), now, 1, rng,
                            p.forecast),

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -70,6 +71,40 @@ TEST(PatrolDomain, BuildsAValid124StateMdp) {
   for (std::int32_t s = 0; s < 124; ++s) {
     EXPECT_DOUBLE_EQ(mdp.initial[static_cast<std::size_t>(s)], 1.0 / 124.0);
     for (std::int32_t a = 0; a < 4; ++a) EXPECT_TRUE(mdp.IsApplicable(s, a));
+  }
+}
+
+/// Both views hold the same numbers in every array.
+void ExpectSameModel(const MdpView& a, const MdpView& b) {
+  EXPECT_EQ(a.sizes.states, b.sizes.states);
+  EXPECT_EQ(a.sizes.actions, b.sizes.actions);
+  EXPECT_EQ(a.sizes.successors, b.sizes.successors);
+  EXPECT_EQ(a.sizes.features, b.sizes.features);
+  EXPECT_EQ(a.discount, b.discount);
+  const auto same = [](auto x, auto y) { return std::equal(x.begin(), x.end(), y.begin(), y.end()); };
+  EXPECT_TRUE(same(a.next, b.next));
+  EXPECT_TRUE(same(a.probability, b.probability));
+  EXPECT_TRUE(same(a.successor_count, b.successor_count));
+  EXPECT_TRUE(same(a.features, b.features));
+  EXPECT_TRUE(same(a.initial, b.initial));
+}
+
+// Filled by the compiler: the image's read-only copy of the model.
+constexpr PatrolMdpTables kConstantModel = MakePatrolMdpTables(PatrolOptions{});
+
+TEST(PatrolDomain, TheConstantTablesAreTheBuiltMdp) {
+  PatrolMdp storage;
+  ASSERT_EQ(BuildPatrolMdp(PatrolOptions{}, storage), Status::kOk);
+  ExpectSameModel(kConstantModel.view(), storage.view());
+  EXPECT_EQ(ValidateMdp(kConstantModel.view()), Status::kOk);
+  // Other options too, the corner cases of the success probability included.
+  for (const double p : {0.0, 0.7, 1.0}) {
+    PatrolOptions options;
+    options.success_probability = p;
+    options.discount = 0.9;
+    ASSERT_EQ(BuildPatrolMdp(options, storage), Status::kOk);
+    const auto tables = std::make_unique<PatrolMdpTables>(MakePatrolMdpTables(options));
+    ExpectSameModel(tables->view(), storage.view());
   }
 }
 

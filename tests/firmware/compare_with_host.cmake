@@ -1,17 +1,31 @@
-# ctest script: the smoke image under QEMU must print byte for byte what the host build prints.
-#   cmake -DQEMU=... -DELF=irl_smoke.elf -DHOST_EXE=irl_smoke_host -DOUTPUT_DIR=... \
-#         [-DSOURCES=a.cpp;b.cpp] -P compare_with_host.cmake
+# ctest script: a firmware program on a target must print byte for byte what its host build
+# prints, after dropping the lines that match DROP (the target's own name and counts).
+#   Cortex-M7:  cmake -DQEMU=qemu-system-arm -DELF=image.elf [-DICOUNT=ON] ...
+#   aarch64:    cmake "-DEMULATOR=qemu-aarch64;-L;/usr/aarch64-linux-gnu" -DEXE=program ...
+#   both:       -DHOST_EXE=<host build> -DNAME=<output prefix> -DOUTPUT_DIR=... [-DDROP=<regex>]
+#               [-DSOURCES=a.cpp;b.cpp] [-DHOST_TARGET=<host target name, for the hint>]
+#               [-DTIMEOUT=<s>] -P compare_with_host.cmake
+# The target's full output is kept in OUTPUT_DIR/<NAME>_target.txt for later checks.
 cmake_minimum_required(VERSION 3.25)
 include("${CMAKE_CURRENT_LIST_DIR}/qemu.cmake")
 
-set(build_hint "cmake --preset host-release && cmake --build --preset host-release --target irl_smoke_host")
+if(NOT NAME)
+  set(NAME smoke)
+endif()
+if(NOT HOST_TARGET)
+  set(HOST_TARGET irl_smoke_host)
+endif()
+if(NOT TIMEOUT)
+  set(TIMEOUT 120)
+endif()
+set(build_hint "cmake --preset host-release && cmake --build --preset host-release --target ${HOST_TARGET}")
 if(NOT HOST_EXE)
-  message(FATAL_ERROR "IRL_HOST_SMOKE_EXE is not set. Build the host smoke program with\n  ${build_hint}\n"
-                      "and configure this build with -DIRL_HOST_SMOKE_EXE=<path to irl_smoke_host> "
-                      "(the cortex-m7 preset sets it to build/host-release/firmware_demo/irl_smoke_host).")
+  message(FATAL_ERROR "The host build of the program is not given. Build it with\n  ${build_hint}\n"
+                      "and configure this build with its path (the cortex-m7 and aarch64 presets set "
+                      "IRL_HOST_SMOKE_EXE and IRL_HOST_PATROL_EXE to the host-release build).")
 endif()
 if(NOT EXISTS "${HOST_EXE}")
-  message(FATAL_ERROR "The host smoke program ${HOST_EXE} does not exist. Build it with\n  ${build_hint}")
+  message(FATAL_ERROR "The host program ${HOST_EXE} does not exist. Build it with\n  ${build_hint}")
 endif()
 foreach(source IN LISTS SOURCES)
   if("${source}" IS_NEWER_THAN "${HOST_EXE}")
@@ -20,56 +34,97 @@ foreach(source IN LISTS SOURCES)
 endforeach()
 
 file(MAKE_DIRECTORY "${OUTPUT_DIR}")
-set(host_out "${OUTPUT_DIR}/smoke_host.txt")
-set(host_err "${OUTPUT_DIR}/smoke_host.stderr.txt")
-set(qemu_out "${OUTPUT_DIR}/smoke_qemu.txt")
-set(qemu_err "${OUTPUT_DIR}/smoke_qemu.stderr.txt")
+set(host_out "${OUTPUT_DIR}/${NAME}_host.txt")
+set(host_err "${OUTPUT_DIR}/${NAME}_host.stderr.txt")
+set(target_out "${OUTPUT_DIR}/${NAME}_target.txt")
+set(target_err "${OUTPUT_DIR}/${NAME}_target.stderr.txt")
 
 execute_process(COMMAND "${HOST_EXE}" INPUT_FILE /dev/null OUTPUT_FILE "${host_out}"
-                ERROR_FILE "${host_err}" RESULT_VARIABLE host_result TIMEOUT 120)
+                ERROR_FILE "${host_err}" RESULT_VARIABLE host_result TIMEOUT ${TIMEOUT})
 if(NOT host_result STREQUAL "0")
   irl_print_file("host output" "${host_out}")
   irl_print_file("host stderr" "${host_err}")
   message(FATAL_ERROR "${HOST_EXE} failed: ${host_result}")
 endif()
 
-irl_run_qemu(QEMU "${QEMU}" ELF "${ELF}" STDOUT "${qemu_out}" STDERR "${qemu_err}" RESULT qemu_result)
-if(NOT qemu_result STREQUAL "0")
-  irl_print_file("QEMU output" "${qemu_out}")
-  irl_print_file("QEMU stderr" "${qemu_err}")
-  message(FATAL_ERROR "QEMU running ${ELF} failed: ${qemu_result}")
+if(ELF)
+  set(shown "${ELF}")
+  if(ICOUNT)
+    irl_run_qemu(QEMU "${QEMU}" ELF "${ELF}" STDOUT "${target_out}" STDERR "${target_err}" RESULT target_result
+                 TIMEOUT ${TIMEOUT} ICOUNT)
+  else()
+    irl_run_qemu(QEMU "${QEMU}" ELF "${ELF}" STDOUT "${target_out}" STDERR "${target_err}" RESULT target_result
+                 TIMEOUT ${TIMEOUT})
+  endif()
+else()
+  set(shown "${EXE}")
+  execute_process(COMMAND ${EMULATOR} "${EXE}" INPUT_FILE /dev/null OUTPUT_FILE "${target_out}"
+                  ERROR_FILE "${target_err}" RESULT_VARIABLE target_result TIMEOUT ${TIMEOUT})
+endif()
+if(NOT target_result STREQUAL "0")
+  irl_print_file("target output" "${target_out}")
+  irl_print_file("target stderr" "${target_err}")
+  message(FATAL_ERROR "running ${shown} failed: ${target_result}")
 endif()
 
-execute_process(COMMAND "${CMAKE_COMMAND}" -E compare_files "${host_out}" "${qemu_out}"
-                RESULT_VARIABLE same)
-file(SIZE "${host_out}" host_bytes)
-file(SIZE "${qemu_out}" qemu_bytes)
+# The compared texts: every line but those matching DROP.
+function(irl_compared_text file out_var)
+  file(STRINGS "${file}" lines)
+  set(text "")
+  foreach(line IN LISTS lines)
+    if(DROP AND line MATCHES "${DROP}")
+      continue()
+    endif()
+    string(APPEND text "${line}\n")
+  endforeach()
+  set(${out_var} "${text}" PARENT_SCOPE)
+endfunction()
+if(DROP)
+  irl_compared_text("${host_out}" host_text)
+  irl_compared_text("${target_out}" target_text)
+  set(host_cmp "${OUTPUT_DIR}/${NAME}_host.compared.txt")
+  set(target_cmp "${OUTPUT_DIR}/${NAME}_target.compared.txt")
+  file(WRITE "${host_cmp}" "${host_text}")
+  file(WRITE "${target_cmp}" "${target_text}")
+else()
+  set(host_cmp "${host_out}")
+  set(target_cmp "${target_out}")
+endif()
+
+execute_process(COMMAND "${CMAKE_COMMAND}" -E compare_files "${host_cmp}" "${target_cmp}" RESULT_VARIABLE same)
+file(SIZE "${host_cmp}" host_bytes)
+file(SIZE "${target_cmp}" target_bytes)
 if(NOT same EQUAL 0)
   find_program(DIFF diff)
   if(DIFF)
-    execute_process(COMMAND "${DIFF}" -u --label host --label qemu "${host_out}" "${qemu_out}"
+    execute_process(COMMAND "${DIFF}" -u --label host --label target "${host_cmp}" "${target_cmp}"
                     OUTPUT_VARIABLE difference)
   else()
     # No diff program: report the first line that differs.
-    file(STRINGS "${host_out}" host_lines)
-    file(STRINGS "${qemu_out}" qemu_lines)
+    file(STRINGS "${host_cmp}" host_lines)
+    file(STRINGS "${target_cmp}" target_lines)
     list(LENGTH host_lines host_count)
-    list(LENGTH qemu_lines qemu_count)
-    set(difference "host has ${host_count} lines, qemu ${qemu_count}\n")
+    list(LENGTH target_lines target_count)
+    set(difference "host has ${host_count} lines, target ${target_count}\n")
     set(line 0)
-    while(line LESS host_count AND line LESS qemu_count)
+    while(line LESS host_count AND line LESS target_count)
       list(GET host_lines ${line} h)
-      list(GET qemu_lines ${line} q)
+      list(GET target_lines ${line} q)
       if(NOT h STREQUAL q)
-        math(EXPR shown "${line} + 1")
-        string(APPEND difference "first difference at line ${shown}:\n  host: ${h}\n  qemu: ${q}\n")
+        math(EXPR number "${line} + 1")
+        string(APPEND difference "first difference at line ${number}:\n  host:   ${h}\n  target: ${q}\n")
         break()
       endif()
       math(EXPR line "${line} + 1")
     endwhile()
   endif()
   message("${difference}")
-  message(FATAL_ERROR "QEMU output (${qemu_bytes} bytes, ${qemu_out}) differs from host output "
-                      "(${host_bytes} bytes, ${host_out}); see the difference above.")
+  message(FATAL_ERROR "The output of ${shown} (${target_bytes} bytes compared, ${target_out}) differs from the "
+                      "host's (${host_bytes} bytes, ${host_out}); see the difference above.")
 endif()
-message("QEMU output of ${ELF} is byte-identical to ${HOST_EXE} (${host_bytes} bytes).")
+if(DROP)
+  file(STRINGS "${target_out}" ignored REGEX "${DROP}")
+  message("${shown} prints what ${HOST_EXE} prints (${host_bytes} bytes compared); its own lines:\n${ignored}")
+else()
+  message("The output of ${shown} is byte-identical to ${HOST_EXE} (${host_bytes} bytes).")
+endif()

@@ -5,9 +5,12 @@
 # so a stdio chardev carries it to stdout; the serial ports and the monitor are off, so that
 # stdout holds exactly what the firmware printed and stderr only QEMU's own messages.
 
-# irl_run_qemu(QEMU <exe> ELF <image> STDOUT <file> STDERR <file> RESULT <var> [TIMEOUT <s>])
+# irl_run_qemu(QEMU <exe> ELF <image> STDOUT <file> STDERR <file> RESULT <var> [TIMEOUT <s>]
+#              [ICOUNT])
+# ICOUNT runs QEMU with `-icount shift=0`: virtual time advances one nanosecond per executed
+# instruction, so the image's clock (SysTick) counts instructions.
 function(irl_run_qemu)
-  cmake_parse_arguments(ARG "" "QEMU;ELF;STDOUT;STDERR;RESULT;TIMEOUT" "" ${ARGN})
+  cmake_parse_arguments(ARG "ICOUNT" "QEMU;ELF;STDOUT;STDERR;RESULT;TIMEOUT" "" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
@@ -17,8 +20,12 @@ function(irl_run_qemu)
   if(NOT EXISTS "${ARG_ELF}")
     message(FATAL_ERROR "firmware image ${ARG_ELF} does not exist; build it first.")
   endif()
+  set(icount "")
+  if(ARG_ICOUNT)
+    set(icount -icount shift=0)
+  endif()
   execute_process(
-    COMMAND "${ARG_QEMU}" -M mps2-an500 -nographic -monitor none -serial none
+    COMMAND "${ARG_QEMU}" -M mps2-an500 ${icount} -nographic -monitor none -serial none
             -chardev stdio,id=semihosting,signal=off
             -semihosting-config enable=on,target=native,chardev=semihosting
             -kernel "${ARG_ELF}"

@@ -32,7 +32,8 @@ struct Solved {
 };
 
 Solved Solve(const CorridorWorld& world, const JointSet& set, InteractionHandling handling,
-             std::span<const std::int32_t> equilibria, ParallelExecutor executor = {}) {
+             std::span<const std::int32_t> equilibria, ParallelExecutor executor = {},
+             bool per_agent_searches = true) {
   Solved out;
   const MdpSizes z = world.mdps[0].sizes;
   const std::array<MdpSizes, 2> sizes{z, z};
@@ -43,6 +44,7 @@ Solved Solve(const CorridorWorld& world, const JointSet& set, InteractionHandlin
   c.steps = static_cast<std::size_t>(set.total_steps());
   c.horizon = 60;
   c.trace_rows = 200;
+  c.per_agent_searches = per_agent_searches;
   testing::ArenaBuffer buffer(MirlStarWorkspace::Bytes(sizes, c));
   auto w = std::make_unique<MirlStarWorkspace>();
   out.status = w->Create(buffer.arena, sizes, c);
@@ -165,6 +167,44 @@ TEST(MirlStarInt, TheScheduleOfTheTasksDoesNotChangeTheAnswer) {
   EXPECT_EQ(a.weights, b.weights);
   EXPECT_EQ(a.omega, b.omega);
   EXPECT_EQ(a.entropy, b.entropy);
+}
+
+TEST(MirlStarInt, AWorkspaceWithoutPerAgentSearchesIsSmallerAndGivesTheSameAnswer) {
+  // The joint methods never touch the per-agent IRL* storage (per-step visitation, statistics,
+  // trajectory copies): leaving it out must shrink the workspace by those arrays and change no
+  // bit of the answer; plain mIRL*, which needs it, is refused.
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  const MdpSizes z = world.mdps[0].sizes;
+  const std::array<MdpSizes, 2> sizes{z, z};
+  MirlStarCapacity full;
+  full.agents = 2;
+  full.equilibria = 5;
+  full.trajectories = 20;
+  full.steps = 800;
+  full.horizon = 60;
+  MirlStarCapacity lean = full;
+  lean.per_agent_searches = false;
+  const std::size_t saved = MirlStarWorkspace::Bytes(sizes, full) - MirlStarWorkspace::Bytes(sizes, lean);
+  const auto states = static_cast<std::size_t>(z.states);
+  // Per agent: two horizon x S arrays (59 steps fewer each) and the 800-step trajectory copy.
+  EXPECT_GE(saved, 2 * (2 * 59 * states * sizeof(double) + 800 * sizeof(Step)));
+
+  const auto set = Demonstrations(world, 3);
+  const std::span<const std::int32_t> truth(kEquilibria.data() + 6, 2);
+  for (const InteractionHandling handling : {InteractionHandling::kWeighted, InteractionHandling::kKnownEquilibrium}) {
+    const std::span<const std::int32_t> given =
+        handling == InteractionHandling::kWeighted ? std::span<const std::int32_t>(kEquilibria) : truth;
+    const Solved a = Solve(world, *set, handling, given);
+    const Solved b = Solve(world, *set, handling, given, {}, false);
+    ASSERT_EQ(a.status, Status::kOk);
+    ASSERT_EQ(b.status, Status::kOk);
+    EXPECT_EQ(a.weights, b.weights);
+    EXPECT_EQ(a.omega, b.omega);
+    EXPECT_EQ(a.summary.optimizer.evaluations, b.summary.optimizer.evaluations);
+  }
+  EXPECT_EQ(Solve(world, *set, InteractionHandling::kIgnore, {}, {}, false).status, Status::kCapacityExceeded);
+  EXPECT_EQ(Solve(world, *set, InteractionHandling::kIgnore, {}).status, Status::kOk);
 }
 
 TEST(MirlStar, RefusesInputThatDoesNotFit) {

@@ -1404,6 +1404,7 @@ host::PatrolRunOptions PatrolRun(const PatrolCommandOptions& options, const host
   run.frozen_clock = options.no_clock;
   run.equilibrium_mixture = options.equilibrium_mixture;
   run.picture = options.picture;
+  run.observations = options.observations;
   run.l2 = options.l2;
   run.start_rule = options.start == "earliest" ? PatrolStartRule::kEarliestPositive : PatrolStartRule::kBestValue;
   return run;
@@ -1447,6 +1448,7 @@ void RunPatrol(const PatrolCommandOptions& options) {
   }
   if (options.trials < 0 || options.trials > 1000000) throw BadInput("--trials: between 1 and 1000000 attempts");
   if (!options.picture.empty()) throw BadInput("--picture: draws one attempt; not with --trials");
+  if (!options.observations.empty()) throw BadInput("--observations: writes one attempt's; not with --trials");
   if (options.csv.empty()) throw BadInput("--trials: give --csv FILE for the attempts (one row each, resumable)");
   if (options.seed > std::numeric_limits<std::uint64_t>::max() - static_cast<std::uint64_t>(options.trials - 1)) {
     throw BadInput("--seed: the seeds of --trials " + std::to_string(options.trials) + " would pass 2^64 - 1");

@@ -130,6 +130,7 @@ struct PatrolCommandOptions {
   bool no_clock = false;
   bool equilibrium_mixture = false;
   std::string picture;  ///< --picture FILE.png
+  std::string observations;  ///< --observations FILE.csv: what the observer saw
   double l2 = 0.03;     ///< --l2, the Hidden Data EM methods (host::PatrolRunOptions::l2)
   bool l2_given = false;
   std::string start = "best";  ///< --start best|earliest

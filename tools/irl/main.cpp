@@ -292,6 +292,9 @@ int Run(int argc, char** argv) {
   patrol_cmd->add_option("--picture", patrol.picture,
                          "draw the attempt as a PNG: the map, what the observer sees, the last forecast, the "
                          "patrollers' visits and the observer's walk");
+  patrol_cmd->add_option("--observations", patrol.observations,
+                         "write what the observer saw during its observation as a demonstrations CSV (one joint "
+                         "trajectory, hidden steps empty), which irl learn reads");
   patrol_cmd->add_option("--out", patrol.out, "write the JSON here instead of standard output");
   patrol_cmd->add_option("--trials", patrol.trials,
                          "run N attempts, with seeds --seed to --seed + N - 1, and print their success rate with a 95 % "

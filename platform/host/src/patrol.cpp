@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "irl/host/host_mdp.hpp"
+#include "irl/host/io.hpp"
 #include "irl/host/png.hpp"
 #include "irl/host/thread_pool.hpp"
 #include "irl/metrics/metrics.hpp"
@@ -22,19 +23,6 @@ namespace {
 constexpr std::int32_t kAgents = 2;
 /// The equilibrium the patrollers play (section 7.1.2): (Sidestep, Stop).
 constexpr std::int32_t kTrueProfile[kAgents] = {PatrolInteraction::kSidestep, PatrolInteraction::kStop};
-
-/// Independent random streams of one seed: the patrollers' run, the observer, the learner.
-constexpr std::uint64_t kStreamMission = 1;
-constexpr std::uint64_t kStreamObserver = 2;
-constexpr std::uint64_t kStreamLearner = 3;
-
-std::uint64_t Stream(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t x = seed ^ (stream * 0x9E3779B97F4A7C15ULL);
-  x ^= x >> 31;
-  x *= 0xBF58476D1CE4E5B9ULL;
-  x ^= x >> 29;
-  return x;
-}
 
 void Check(Status status, const char* what) {
   if (status != Status::kOk) throw std::runtime_error(std::string(what) + ": " + StatusMessage(status));
@@ -56,7 +44,7 @@ Status LearnByHiddenDataEm(const PatrolRunOptions& options, const InteractionMod
                          : options.method == PatrolMethod::kHdemMaBlocked ? JointSampler::kAgentsBlocked
                          : options.method == PatrolMethod::kHdemBlocked3  ? JointSampler::kMultiStepBlocked
                                                                           : JointSampler::kBlocked;
-  solver.gibbs.seed = Stream(options.seed, kStreamLearner);
+  solver.gibbs.seed = PatrolStreamSeed(options.seed, kPatrolStreamLearner);
   solver.max_iterations = options.method == PatrolMethod::kHdemBlocked3 ? 3 : 7;
   solver.m_step.l2 = options.l2;
   if (learn_equilibrium) {
@@ -270,7 +258,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   const std::size_t mission_steps = static_cast<std::size_t>(attempt.limit_steps) + 1;
   std::vector<std::int32_t> mission_states(kAgents * mission_steps), mission_actions(kAgents * mission_steps);
   const PatrolMissionView mission{kAgents, static_cast<std::int32_t>(mission_steps), mission_states, mission_actions};
-  Rng mission_rng(Stream(options.seed, kStreamMission));
+  Rng mission_rng(PatrolStreamSeed(options.seed, kPatrolStreamMission));
   const JointAgents true_agents{mdps, truth, std::span<const std::int32_t>(kTrueProfile, kAgents)};
   Check(SimulatePatrolMission(model, true_agents, options.warmup, mission_rng, mission), "simulating the patrol");
 
@@ -308,7 +296,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
     solver.equilibria = solver.interaction == InteractionHandling::kKnownEquilibrium
                             ? std::span<const std::int32_t>(kTrueProfile, kAgents)
                             : std::span<const std::int32_t>(equilibria);
-    solver.seed = Stream(options.seed, kStreamLearner);
+    solver.seed = PatrolStreamSeed(options.seed, kPatrolStreamLearner);
     if (options.threads > 1) solver.executor = pool.executor();
     if (!options.frozen_clock) solver.optimizer.deadline = platform::DeadlineAfterSeconds(budget);
     const std::vector<MdpSizes> sizes(kAgents, mdp.sizes);
@@ -350,11 +338,16 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   PatrolObserverWorkspace workspace;
   Check(workspace.Create(observer_memory.arena(), mdp.sizes, kAgents, map, attempt.horizon, equilibria_count), "memory");
   HostTrajectories observed(kAgents, static_cast<std::size_t>(kAgents) * mission_steps);
-  Rng observer_rng(Stream(options.seed, kStreamObserver));
+  Rng observer_rng(PatrolStreamSeed(options.seed, kPatrolStreamObserver));
   Check(RunPatrolAttempt(map, *views, model, mdps, mission, options.observability, attempt, learn, clock, observer_rng,
                          workspace, observed, result.outcome),
         "the attempt");
 
+  if (!options.observations.empty()) {
+    const std::vector<std::int32_t> joint(static_cast<std::size_t>(observed.size()), 0);
+    const Result<void> written = WriteDemonstrationsFile(options.observations, observed, joint);
+    if (!written.ok()) throw std::invalid_argument("--observations: " + written.error().Message());
+  }
   if (!options.picture.empty()) {
     DrawPatrolPicture(options.picture, map, mission, workspace, options.method == PatrolMethod::kRandom ? 0 : attempt.rollouts,
                       attempt.horizon, result.outcome);

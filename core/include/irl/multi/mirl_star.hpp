@@ -121,6 +121,12 @@ struct MirlStarCapacity {
   std::size_t steps = 0;         ///< of the joint set
   int horizon = 0;               ///< longest part
   std::int32_t trace_rows = 0;   ///< omega trace rows kept (iterations)
+  /// Storage for kIgnore's per-agent IRL* searches: each agent's copy of its trajectories, its
+  /// per-step visitation and demonstration statistics (horizon x S doubles each) and its own
+  /// Nelder-Mead simplex. The joint methods (kKnownEquilibrium, kWeighted) use none of it; false
+  /// leaves it out, which on the 124-state patrol with 90-step parts saves about 0.37 MB, and
+  /// SolveMirlStar then refuses kIgnore with kCapacityExceeded. Results are the same either way.
+  bool per_agent_searches = true;
 };
 
 struct MirlStarWorkspace {
@@ -146,8 +152,10 @@ struct MirlStarWorkspace {
     const auto e = static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1);
     const auto n = static_cast<std::size_t>(c.agents);
     for (const MdpSizes& z : sizes) {
-      total += IrlStarWorkspace::Bytes(z, c.horizon) + ArenaTrajectories::Bytes(c.trajectories, c.steps) +
-               SamplingWorkspace::Bytes(z);
+      total += c.per_agent_searches
+                   ? IrlStarWorkspace::Bytes(z, c.horizon) + ArenaTrajectories::Bytes(c.trajectories, c.steps)
+                   : IrlStarWorkspace::Bytes(z, 1) + ArenaTrajectories::Bytes(0, 0);
+      total += SamplingWorkspace::Bytes(z);
       features += z.features;
     }
     const std::size_t rows = sizes.empty() ? 0 : sizes[0].rows();
@@ -168,8 +176,9 @@ struct MirlStarWorkspace {
     std::int32_t features = 0;
     for (std::size_t i = 0; i < sizes.size(); ++i) {
       if (sizes[i].states != sizes[0].states || sizes[i].actions != sizes[0].actions) return Status::kInvalidArgument;
-      IRL_RETURN_IF_ERROR(agent[i].Create(arena, sizes[i], c.horizon));
-      IRL_RETURN_IF_ERROR(part[i].Create(arena, c.trajectories, c.steps));
+      IRL_RETURN_IF_ERROR(agent[i].Create(arena, sizes[i], c.per_agent_searches ? c.horizon : 1));
+      IRL_RETURN_IF_ERROR(part[i].Create(arena, c.per_agent_searches ? c.trajectories : 0,
+                                         c.per_agent_searches ? c.steps : 0));
       IRL_RETURN_IF_ERROR(sampler[i].Create(arena, sizes[i]));
       features += sizes[i].features;
     }
@@ -367,7 +376,8 @@ inline void WeightOffsets(std::span<const MdpView> mdps, std::size_t* offsets) {
 /// answer on return; the policies are in w.policy(i). With kWeighted, w.best_omega holds the
 /// equilibria's weights at the answer and w.omega_trace / w.entropy_trace one row per iteration
 /// (up to the capacity's trace_rows). Fails with kInvalidOptions, kInvalidArgument (sizes, layout,
-/// an equilibrium index out of range), kCapacityExceeded or a solver's status.
+/// an equilibrium index out of range), kCapacityExceeded (also: kIgnore on a workspace created
+/// without per_agent_searches) or a solver's status.
 [[nodiscard]] inline Status SolveMirlStar(const InteractionModel& model, std::span<const MdpView> mdps,
                                           const TrajectoryStorage& set, const MirlStarOptions& options,
                                           MirlStarWorkspace& w, std::span<double> weights, MirlStarSummary* summary) {
@@ -407,6 +417,7 @@ inline void WeightOffsets(std::span<const MdpView> mdps, std::size_t* offsets) {
   }
 
   if (options.interaction == InteractionHandling::kIgnore) {
+    if (!w.capacity.per_agent_searches) return Status::kCapacityExceeded;
     auto agent_task = [&](std::int32_t i) {
       const auto u = static_cast<std::size_t>(i);
       IrlStarOptions o;

@@ -359,6 +359,39 @@ using PatrolMdp = FixedMdp<kPatrolStates, kPatrolActions, kPatrolSuccessors, kPa
   return kPatrolCatchAllFeature;
 }
 
+/// One state-action of the patroller MDP: its successors (the intended outcome at the success
+/// probability, the rest staying put; one slot where the two coincide or a probability is 0)
+/// and its one reward feature. The single definition behind BuildPatrolMdp and PatrolMdpTables.
+struct PatrolTransitionRow {
+  std::int32_t count = 0;
+  std::array<std::int32_t, kPatrolSuccessors> next{};
+  std::array<double, kPatrolSuccessors> probability{};
+  std::int32_t feature = kPatrolCatchAllFeature;
+};
+
+/// The row of (state, action) for a success probability in [0, 1]. O(cells).
+[[nodiscard]] constexpr PatrolTransitionRow MakePatrolTransitionRow(double success_probability, std::int32_t state,
+                                                                     PatrolAction action) {
+  PatrolTransitionRow row;
+  row.feature = PatrolRewardFeature(state, action);
+  const std::int32_t intended = PatrolIntendedNext(state, action);
+  if (intended == state) {
+    row.next[0] = state;
+    row.probability[0] = 1.0;
+    row.count = 1;
+    return row;
+  }
+  if (success_probability > 0.0) {
+    row.next[static_cast<std::size_t>(row.count)] = intended;
+    row.probability[static_cast<std::size_t>(row.count++)] = success_probability;
+  }
+  if (success_probability < 1.0) {
+    row.next[static_cast<std::size_t>(row.count)] = state;
+    row.probability[static_cast<std::size_t>(row.count++)] = 1.0 - success_probability;
+  }
+  return row;
+}
+
 /// Fills `mdp` with the patroller MDP of the file comment: 124 states, 4 actions, T with the
 /// intended outcome at success_probability and the rest staying put (rows of one slot where the
 /// two coincide), the 16 one-hot features, a uniform initial distribution. Fails with
@@ -369,22 +402,54 @@ using PatrolMdp = FixedMdp<kPatrolStates, kPatrolActions, kPatrolSuccessors, kPa
   IRL_RETURN_IF_ERROR(mdp.Reset(PatrolOptions::sizes(), options.discount));
   for (std::int32_t s = 0; s < kPatrolStates; ++s) {
     for (std::int32_t a = 0; a < kPatrolActions; ++a) {
-      const auto action = static_cast<PatrolAction>(a);
-      const std::int32_t intended = PatrolIntendedNext(s, action);
-      if (intended == s) {
-        IRL_RETURN_IF_ERROR(mdp.AddTransition(s, a, s, 1.0));
-      } else {
-        if (options.success_probability > 0.0) {
-          IRL_RETURN_IF_ERROR(mdp.AddTransition(s, a, intended, options.success_probability));
-        }
-        if (options.success_probability < 1.0) {
-          IRL_RETURN_IF_ERROR(mdp.AddTransition(s, a, s, 1.0 - options.success_probability));
-        }
+      const PatrolTransitionRow row = MakePatrolTransitionRow(options.success_probability, s, static_cast<PatrolAction>(a));
+      for (std::int32_t k = 0; k < row.count; ++k) {
+        const auto u = static_cast<std::size_t>(k);
+        IRL_RETURN_IF_ERROR(mdp.AddTransition(s, a, row.next[u], row.probability[u]));
       }
-      IRL_RETURN_IF_ERROR(mdp.SetFeature(s, a, PatrolRewardFeature(s, action), 1.0));
+      IRL_RETURN_IF_ERROR(mdp.SetFeature(s, a, row.feature, 1.0));
     }
   }
   return Status::kOk;
+}
+
+/// The patroller MDP of BuildPatrolMdp as constant tables that a constant expression can fill,
+/// so that an image keeps the model in read-only memory (flash) instead of RAM:
+///   constexpr PatrolMdpTables kModel = MakePatrolMdpTables(PatrolOptions{});
+/// Its view() is BuildPatrolMdp's, element for element (a test checks it).
+struct PatrolMdpTables {
+  static constexpr std::size_t kRows = static_cast<std::size_t>(kPatrolStates) * kPatrolActions;
+  std::array<std::int32_t, kRows * kPatrolSuccessors> next{};
+  std::array<double, kRows * kPatrolSuccessors> probability{};
+  std::array<std::uint8_t, kRows> count{};
+  std::array<double, kRows * kPatrolFeatures> features{};
+  std::array<double, kPatrolStates> initial{};
+  double discount = 0.0;
+  [[nodiscard]] MdpView view() const {
+    return MdpView{PatrolOptions::sizes(), discount, next, probability, count, features, initial};
+  }
+};
+
+/// Fills PatrolMdpTables from `options` (which must be valid: PatrolOptions::Validate is not a
+/// constant expression). O(S A cells).
+[[nodiscard]] constexpr PatrolMdpTables MakePatrolMdpTables(const PatrolOptions& options) {
+  PatrolMdpTables t;
+  t.discount = options.discount;
+  for (std::int32_t s = 0; s < kPatrolStates; ++s) {
+    t.initial[static_cast<std::size_t>(s)] = 1.0 / static_cast<double>(kPatrolStates);
+    for (std::int32_t a = 0; a < kPatrolActions; ++a) {
+      const std::size_t r = static_cast<std::size_t>(s) * kPatrolActions + static_cast<std::size_t>(a);
+      const PatrolTransitionRow row = MakePatrolTransitionRow(options.success_probability, s, static_cast<PatrolAction>(a));
+      for (std::size_t k = 0; k < static_cast<std::size_t>(kPatrolSuccessors); ++k) {
+        const bool used = k < static_cast<std::size_t>(row.count);
+        t.next[r * kPatrolSuccessors + k] = used ? row.next[k] : s;  // unused slots as MdpStorage leaves them
+        t.probability[r * kPatrolSuccessors + k] = used ? row.probability[k] : 0.0;
+      }
+      t.count[r] = static_cast<std::uint8_t>(row.count);
+      t.features[r * kPatrolFeatures + static_cast<std::size_t>(row.feature)] = 1.0;
+    }
+  }
+  return t;
 }
 
 /// Writes the true weights into `weights` (16 entries). Fails with kInvalidArgument on another size.

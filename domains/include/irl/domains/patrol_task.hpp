@@ -388,6 +388,9 @@ struct PatrolForecast {
   std::int32_t horizon = 0;
   std::int32_t rollouts = 0;
   std::span<std::uint32_t> seen{};
+  /// Optional, N x (horizon + 1): agent i's state at step now + k in the first projection is
+  /// positions[i * (horizon + 1) + k] (kHidden while it has not entered); empty: not recorded.
+  std::span<std::int32_t> positions{};
   [[nodiscard]] double Probability(std::int32_t k, std::int32_t c) const {
     if (rollouts == 0) return 0.0;
     return static_cast<double>(seen[static_cast<std::size_t>(k) * static_cast<std::size_t>(cells) +
@@ -420,7 +423,8 @@ struct PatrolForecast {
   if (n < 1 || n > kMaxAgents || sightings.size() != width || agents.mdps.size() != width ||
       agents.samplers.size() != width || (interactions && !mixture && agents.profile.size() != width) || rollouts < 1 ||
       now < 0 || forecast.horizon < 0 || forecast.cells < 1 ||
-      forecast.seen.size() != static_cast<std::size_t>(forecast.horizon + 1) * static_cast<std::size_t>(forecast.cells)) {
+      forecast.seen.size() != static_cast<std::size_t>(forecast.horizon + 1) * static_cast<std::size_t>(forecast.cells) ||
+      (!forecast.positions.empty() && forecast.positions.size() != width * static_cast<std::size_t>(forecast.horizon + 1))) {
     return Status::kInvalidArgument;
   }
   std::int32_t first = now;
@@ -463,6 +467,12 @@ struct PatrolForecast {
         std::uint32_t* row = forecast.seen.data() + static_cast<std::size_t>(t - now) * cells;
         for (std::size_t c = 0; c < cells; ++c) {
           if (seen.Contains(static_cast<std::int32_t>(c))) ++row[c];
+        }
+        if (r == 0 && !forecast.positions.empty()) {
+          const auto span = static_cast<std::size_t>(forecast.horizon + 1);
+          for (std::size_t i = 0; i < width; ++i) {
+            forecast.positions[i * span + static_cast<std::size_t>(t - now)] = x.active[i] ? x.state[i] : kHidden;
+          }
         }
       }
       if (t >= now + forecast.horizon) break;
@@ -635,6 +645,20 @@ inline void ExecutePatrolPlan(const PatrolTaskMap& map, const PatrolViewTable& v
   }
   out.timed_out = true;
   out.end_step = origin + plan.horizon < last ? origin + plan.horizon : last;
+}
+
+/// The independent random streams of one attempt's seed: the patrollers' run, the observer (its
+/// forecasts and the Random baseline's wait) and the learner. `irl patrol --seed N` and the
+/// firmware program draw from PatrolStreamSeed(N, stream), so that both see the same attempt.
+inline constexpr std::uint64_t kPatrolStreamMission = 1;
+inline constexpr std::uint64_t kPatrolStreamObserver = 2;
+inline constexpr std::uint64_t kPatrolStreamLearner = 3;
+[[nodiscard]] constexpr std::uint64_t PatrolStreamSeed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t x = seed ^ (stream * 0x9E3779B97F4A7C15ULL);
+  x ^= x >> 31;
+  x *= 0xBF58476D1CE4E5B9ULL;
+  x ^= x >> 29;
+  return x;
 }
 
 /// When the observer leaves its start, given a plan (see the file comment).

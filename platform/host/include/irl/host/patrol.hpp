@@ -85,6 +85,10 @@ struct PatrolRunOptions {
   double l2 = 0.03;
   /// When not empty, a PNG of the attempt is written here (docs/patrol.md: the picture).
   std::string picture;
+  /// When not empty, what the observer saw during its observation is written here as a
+  /// demonstrations CSV (docs/formats.md): one joint trajectory, a part per patroller, hidden
+  /// steps as empty cells. `irl learn` reads it; firmware_demo embeds one.
+  std::string observations;
   /// A clock that returns 0 always: the computing costs no mission time, so that an attempt is
   /// the same on every machine (tests); the measured seconds are then reported as 0.
   bool frozen_clock = false;

@@ -1,0 +1,404 @@
+#include "patrol_onboard.hpp"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "irl/domains/domains.hpp"
+#include "irl/irl.hpp"
+#include "irl/multi/mirl_star.hpp"
+#include "irl/platform/clock.hpp"
+#include "irl/platform/output.hpp"
+
+namespace irl::firmware {
+
+namespace {
+
+#include "patrol_log.inc"
+
+// ---- The problem, fixed at compile time ----------------------------------------------------------
+
+constexpr std::int32_t kAgents = 2;
+static_assert(kPatrolLogAgents == kAgents, "the log holds two patrollers");
+constexpr std::size_t kWidth = kAgents;
+constexpr MdpSizes kSizes = PatrolOptions::sizes();
+constexpr std::array<MdpSizes, kWidth> kAgentSizes{kSizes, kSizes};
+constexpr std::size_t kFeatures = kPatrolFeatures;
+constexpr std::size_t kStates = kPatrolStates;
+constexpr const PatrolTaskMap& kMap = kPatrolSmallTask;
+
+/// The attempt the log comes from: `irl patrol --seed 7 --observe 180 --observability 0.5`.
+constexpr std::uint64_t kSeed = 7;
+constexpr double kObservability = 0.5;
+/// Steps of the time-extended MDP (section 7.1.1) and projections averaged by the forecast.
+constexpr std::int32_t kHorizon = 60;
+constexpr std::int32_t kForecastRollouts = 1;
+/// Room for the hallway game's pure equilibria: it has 5 (FindPureEquilibria fails on more).
+constexpr std::int32_t kMaxEquilibria = 5;
+
+constexpr MirlStarCapacity LearnerCapacity() {
+  MirlStarCapacity c;
+  c.agents = kAgents;
+  c.equilibria = kMaxEquilibria;
+  c.trajectories = kWidth;
+  c.steps = kWidth * static_cast<std::size_t>(kPatrolLogSteps);
+  c.horizon = kPatrolLogSteps;
+  c.trace_rows = 0;
+  c.per_agent_searches = false;  // mIRL*+Int searches all agents' weights at once
+  return c;
+}
+constexpr MirlStarCapacity kLearnerCapacity = LearnerCapacity();
+
+/// Every workspace, sized from the workspaces' own Bytes().
+constexpr std::size_t kLearnerBytes = MirlStarWorkspace::Bytes(kAgentSizes, kLearnerCapacity);
+constexpr std::size_t kObserverBytes = PatrolObserverWorkspace::Bytes(kSizes, kAgents, kMap, kHorizon);
+
+/// The RAM budget of the whole image (data, bss and stack) is 256 KiB; the workspaces must leave
+/// room in it for the stack and the rest of the program. The model is constant (flash).
+constexpr std::size_t kWorkspaceBudget = 192 * 1024;
+static_assert(kLearnerBytes + kObserverBytes <= kWorkspaceBudget,
+              "the observer's workspaces do not fit the 192 KiB left for them");
+
+// ---- Static storage, as on the robot --------------------------------------------------------------
+
+/// The patrollers' MDP and what a patroller sees from each state, filled by the compiler.
+constexpr PatrolMdpTables kModel = MakePatrolMdpTables(PatrolOptions{});
+constexpr PatrolViewTable kViews(kMap);
+FixedTrajectories<kAgents, kAgents * kPatrolLogSteps> g_observed;
+FixedArena<kLearnerBytes> g_learner_memory;
+FixedArena<kObserverBytes> g_observer_memory;
+MirlStarWorkspace g_learner;
+PatrolObserverWorkspace g_observer;
+std::uint8_t g_visible[kStates];
+std::uint8_t g_observed_states[kWidth * kStates];
+std::int32_t g_equilibria[kMaxEquilibria * kAgents];
+std::int32_t g_positions[kWidth * (kHorizon + 1)];
+const PatrolInteraction g_game;
+
+using Line = TextBuffer<1024>;
+bool g_truncated = false;
+
+void Emit(Line& line) {
+  line.Append('\n');
+  g_truncated = g_truncated || line.truncated();
+  platform::WriteText(line.c_str());
+}
+
+/// `  "name": ` at the start of a member's line.
+Line Member(const char* name) {
+  Line line;
+  line.Append("  \"").Append(name).Append("\": ");
+  return line;
+}
+
+void AppendQuoted(Line& line, const char* text) { line.Append('"').Append(text).Append('"'); }
+
+/// A JSON number with 9 decimals: for people; the bits members are exact.
+void AppendNumber(Line& line, double value) { line.AppendFixed(value, 9); }
+
+void AppendBits(Line& line, double value) {
+  line.Append('"').AppendHexBits(value).Append('"');
+}
+
+// ---- The stack's high-water mark (Cortex-M: by painting) ----------------------------------------
+
+#if defined(IRL_FIRMWARE_PAINT_STACK)
+extern "C" std::uint32_t irl_bss_end[];
+extern "C" std::uint32_t irl_stack_top[];
+constexpr std::uint32_t kPaint = 0xC5AC5AC5u;
+
+/// Fills the free RAM between the end of .bss and a little below the stack pointer with kPaint.
+[[gnu::noinline]] void PaintStack() {
+  std::uint32_t* sp = nullptr;
+  asm volatile("mov %0, sp" : "=r"(sp));
+  for (std::uint32_t* p = irl_bss_end; p + 64 < sp; ++p) *p = kPaint;
+}
+
+/// Bytes of stack used since PaintStack: from the top down to the lowest word not still painted.
+std::size_t StackHighWater() {
+  const std::uint32_t* p = irl_bss_end;
+  while (p < irl_stack_top && *p == kPaint) ++p;
+  return static_cast<std::size_t>(irl_stack_top - p) * sizeof(std::uint32_t);
+}
+#endif
+
+const char* TargetName() {
+#if defined(IRL_FIRMWARE_TARGET)
+  return IRL_FIRMWARE_TARGET;
+#else
+  return "host";
+#endif
+}
+
+// ---- The run ---------------------------------------------------------------------------------------
+
+struct Report {
+  Status status = Status::kOk;
+  const char* failed_step = "";
+  MirlStarSummary summary{};
+  std::int32_t observed_steps = 0;
+  std::int32_t equilibria = 0;
+  PatrolSighting sightings[kWidth]{};
+  std::int32_t now = 0;
+  double start_value = 0.0;
+  std::int32_t start_step = -1;
+  std::uint64_t learn_ns = 0;
+  std::uint64_t predict_ns = 0;
+};
+
+bool Fail(Report& r, const char* step, Status status) {
+  r.status = status;
+  r.failed_step = step;
+  return false;
+}
+#define IRL_FIRMWARE_STEP(report, step, expression)                       \
+  do {                                                                     \
+    const Status step_status = (expression);                               \
+    if (step_status != Status::kOk) return Fail(report, step, step_status); \
+  } while (false)
+
+/// The log as a joint trajectory (a part per patroller), checked against the observer's view:
+/// a seen state must be one it can see.
+bool LoadObservations(Report& r) {
+  IRL_FIRMWARE_STEP(r, "view", PatrolVisibleStates(kMap, kObservability, g_visible));
+  g_observed.Clear();
+  for (std::int32_t i = 0; i < kAgents; ++i) {
+    IRL_FIRMWARE_STEP(r, "observations", g_observed.Begin(i));
+    for (std::int32_t t = 0; t < kPatrolLogSteps; ++t) {
+      const std::int32_t s = kPatrolLog[i][t][0];
+      const std::int32_t a = kPatrolLog[i][t][1];
+      if (s != kHidden && (s < 0 || s >= kPatrolStates || g_visible[static_cast<std::size_t>(s)] == 0)) {
+        return Fail(r, "observations", Status::kIndexOutOfRange);
+      }
+      IRL_FIRMWARE_STEP(r, "observations", g_observed.Append(s == kHidden ? Step{} : Step{s, a}));
+      r.observed_steps += s == kHidden ? 0 : 1;
+    }
+  }
+  for (std::size_t i = 0; i < kWidth; ++i) {
+    for (std::size_t s = 0; s < kStates; ++s) g_observed_states[i * kStates + s] = g_visible[s];
+  }
+  return true;
+}
+
+bool Learn(const InteractionModel& model, std::span<const MdpView> mdps, Report& r) {
+  IRL_FIRMWARE_STEP(r, "equilibria", FindPureEquilibria(model.game, kAgents, g_equilibria, &r.equilibria));
+  IRL_FIRMWARE_STEP(r, "learner memory", g_learner.Create(g_learner_memory.arena(), kAgentSizes, kLearnerCapacity));
+  MirlStarOptions options;
+  options.interaction = InteractionHandling::kWeighted;
+  options.equilibria = std::span<const std::int32_t>(g_equilibria, static_cast<std::size_t>(r.equilibria) * kWidth);
+  options.observed_states = g_observed_states;
+  options.seed = PatrolStreamSeed(kSeed, kPatrolStreamLearner);
+  for (double& w : g_observer.weights) w = 0.0;
+  IRL_FIRMWARE_STEP(r, "mirl-star-int",
+                    SolveMirlStar(model, mdps, g_observed, options, g_learner, g_observer.weights, &r.summary));
+  for (std::size_t i = 0; i < kWidth; ++i) {
+    g_observer.profile[i] = g_equilibria[static_cast<std::size_t>(r.summary.equilibrium) * kWidth + i];
+  }
+  return true;
+}
+
+/// Predict and plan, as the observer of RunPatrolAttempt does at its first decision: each
+/// patroller by the optimal policy of its learned weights and the equilibrium of the largest
+/// omega, projected from its last sighting; the plan's start as PatrolStartRule::kBestValue
+/// takes it when the computing is not charged (`irl patrol --no-clock`).
+bool PredictAndPlan(const InteractionModel& model, std::span<const MdpView> mdps, Report& r) {
+  PatrolObserverWorkspace& w = g_observer;
+  const std::size_t rows = kSizes.rows();
+  for (std::size_t i = 0; i < kWidth; ++i) {
+    IRL_FIRMWARE_STEP(r, "prediction", ComputeReward(mdps[i], w.weights.subspan(i * kFeatures, kFeatures), w.reward));
+    IRL_FIRMWARE_STEP(r, "prediction",
+                      SolveValueIteration(mdps[i], w.reward, {}, w.value_iteration, w.values, w.greedy, nullptr));
+    const std::span<double> policy = w.stochastic.subspan(i * rows, rows);
+    IRL_FIRMWARE_STEP(r, "prediction", DeterministicToStochastic(mdps[i], w.greedy, policy));
+    IRL_FIRMWARE_STEP(r, "prediction", PrepareSampling(mdps[i], policy, {}, w.samplers[i]));
+  }
+  r.now = kPatrolLogSteps;
+  for (std::int32_t i = 0; i < kAgents; ++i) {
+    const std::span<const Step> part = g_observed.Trajectory(i);
+    for (std::size_t t = part.size(); t-- > 0;) {
+      if (part[t].state_observed()) {
+        r.sightings[i] = PatrolSighting{static_cast<std::int32_t>(t), part[t].state};
+        break;
+      }
+    }
+  }
+  const JointAgents predicted{mdps, w.samplers, w.profile};
+  PatrolForecast forecast{kMap.cells, kHorizon, 0, w.seen, g_positions};
+  Rng rng(PatrolStreamSeed(kSeed, kPatrolStreamObserver));
+  IRL_FIRMWARE_STEP(r, "forecast",
+                    ForecastPatrol(model, predicted, true, kViews, r.sightings, r.now, kForecastRollouts, rng, forecast));
+  PatrolPlan plan{kMap.cells, kHorizon, w.plan_values, w.plan_moves, w.plan_leave, w.plan_leave_moves};
+  IRL_FIRMWARE_STEP(r, "plan", PlanPatrolPenetration(kMap, forecast, PatrolPlanOptions{}, plan));
+  r.start_value = plan.Value(0, kMap.start);
+  if (r.start_value > 0.0) {
+    for (std::int32_t k = 0; k < kHorizon && r.start_step < 0; ++k) {
+      if (plan.Move(k, kMap.start) != 0) r.start_step = r.now + k;
+    }
+  }
+  return true;
+}
+
+// ---- The report --------------------------------------------------------------------------------------
+
+void PrintWeights(const char* name, bool bits) {
+  Line line = Member(name);
+  line.Append('[');
+  for (std::size_t i = 0; i < kWidth; ++i) {
+    line.Append(i == 0 ? "[" : ", [");
+    for (std::size_t f = 0; f < kFeatures; ++f) {
+      if (f > 0) line.Append(", ");
+      const double x = g_observer.weights[i * kFeatures + f];
+      if (bits) {
+        AppendBits(line, x);
+      } else {
+        AppendNumber(line, x);
+      }
+    }
+    line.Append(']');
+  }
+  line.Append("],");
+  Emit(line);
+}
+
+void PrintOmega(const Report& r, bool bits) {
+  Line line = Member(bits ? "omega_bits" : "omega");
+  line.Append('[');
+  for (std::int32_t e = 0; e < r.equilibria; ++e) {
+    if (e > 0) line.Append(", ");
+    const double x = g_learner.best_omega[static_cast<std::size_t>(e)];
+    if (bits) {
+      AppendBits(line, x);
+    } else {
+      AppendNumber(line, x);
+    }
+  }
+  line.Append("],");
+  Emit(line);
+}
+
+void PrintReport(const Report& r) {
+  Line open;
+  open.Append('{');
+  Emit(open);
+  Line line = Member("program");
+  AppendQuoted(line, "irl_patrol_onboard");
+  line.Append(',');
+  Emit(line);
+  line = Member("status");
+  AppendQuoted(line, StatusMessage(r.status));
+  line.Append(',');
+  Emit(line);
+  if (r.status != Status::kOk) {
+    line = Member("failed_step");
+    AppendQuoted(line, r.failed_step);
+    line.Append(',');
+    Emit(line);
+  } else {
+    line = Member("log");
+    line.Append("{\"seed\": ").AppendUnsigned(kSeed).Append(", \"observability\": ");
+    AppendNumber(line, kObservability);
+    line.Append(", \"agents\": ").AppendInt(kAgents).Append(", \"steps\": ").AppendInt(kPatrolLogSteps);
+    line.Append(", \"observed_steps\": ").AppendInt(r.observed_steps).Append("},");
+    Emit(line);
+    line = Member("method");
+    AppendQuoted(line, "mirl-star-int");
+    line.Append(',');
+    Emit(line);
+    line = Member("search");
+    line.Append("{\"iterations\": ").AppendInt(r.summary.optimizer.iterations);
+    line.Append(", \"evaluations\": ").AppendInt(r.summary.optimizer.evaluations);
+    line.Append(", \"termination\": ");
+    AppendQuoted(line, TerminationName(r.summary.optimizer.termination));
+    line.Append(", \"objective\": ");
+    AppendNumber(line, r.summary.objective);
+    line.Append("},");
+    Emit(line);
+    PrintWeights("weights", false);
+    PrintWeights("weights_bits", true);
+    line = Member("equilibrium");
+    line.Append('[').AppendInt(g_observer.profile[0]).Append(", ").AppendInt(g_observer.profile[1]).Append("],");
+    Emit(line);
+    PrintOmega(r, false);
+    PrintOmega(r, true);
+    line = Member("sightings");
+    line.Append('[');
+    for (std::size_t i = 0; i < kWidth; ++i) {
+      line.Append(i == 0 ? "" : ", ").Append("{\"step\": ").AppendInt(r.sightings[i].step);
+      line.Append(", \"state\": ").AppendInt(r.sightings[i].state).Append('}');
+    }
+    line.Append("],");
+    Emit(line);
+    line = Member("forecast_from_step");
+    line.AppendInt(r.now).Append(',');
+    Emit(line);
+    line = Member("predicted_states");
+    line.Append('[');
+    for (std::size_t i = 0; i < kWidth; ++i) {
+      line.Append(i == 0 ? "[" : ", [");
+      for (std::size_t k = 0; k <= static_cast<std::size_t>(kHorizon); ++k) {
+        if (k > 0) line.Append(", ");
+        line.AppendInt(g_positions[i * (kHorizon + 1) + k]);
+      }
+      line.Append(']');
+    }
+    line.Append("],");
+    Emit(line);
+    line = Member("start_value");
+    AppendNumber(line, r.start_value);
+    line.Append(',');
+    Emit(line);
+    line = Member("start_step");
+    if (r.start_step >= 0) {
+      line.AppendInt(r.start_step);
+    } else {
+      line.Append("null");
+    }
+    line.Append(',');
+    Emit(line);
+  }
+  line = Member("target");
+  line.Append("{\"name\": ");
+  AppendQuoted(line, TargetName());
+  line.Append(", \"learn_ns\": ").AppendUnsigned(r.learn_ns);
+  line.Append(", \"predict_and_plan_ns\": ").AppendUnsigned(r.predict_ns);
+#if defined(IRL_FIRMWARE_PAINT_STACK)
+  line.Append(", \"stack_bytes\": ").AppendUnsigned(StackHighWater());
+#endif
+  line.Append(", \"workspace_bytes\": ").AppendUnsigned(kLearnerBytes + kObserverBytes).Append('}');
+  Emit(line);
+  Line close;
+  close.Append('}');
+  Emit(close);
+}
+
+bool Run(Report& r) {
+  const MdpView mdp = kModel.view();
+  const std::array<MdpView, kWidth> mdps{mdp, mdp};
+  const InteractionModel model = g_game.model(kAgents);
+  IRL_FIRMWARE_STEP(r, "observer memory",
+                    g_observer.Create(g_observer_memory.arena(), kSizes, kAgents, kMap, kHorizon));
+  if (!LoadObservations(r)) return false;
+  const std::uint64_t t0 = platform::NowNanoseconds();
+  const bool learned = Learn(model, mdps, r);
+  const std::uint64_t t1 = platform::NowNanoseconds();
+  r.learn_ns = t1 - t0;
+  if (!learned) return false;
+  const bool planned = PredictAndPlan(model, mdps, r);
+  r.predict_ns = platform::NowNanoseconds() - t1;
+  return planned;
+}
+
+}  // namespace
+
+int RunPatrolOnboard() {
+#if defined(IRL_FIRMWARE_PAINT_STACK)
+  PaintStack();
+#endif
+  Report report;
+  const bool ok = Run(report);
+  PrintReport(report);
+  return ok && !g_truncated ? 0 : 1;
+}
+
+}  // namespace irl::firmware
