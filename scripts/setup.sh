@@ -12,6 +12,7 @@ IRL_PACKAGES=(
   gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
   qemu-system-arm
   python3 python3-matplotlib python3-scipy
+  valgrind
 )
 
 irl_missing_packages() {

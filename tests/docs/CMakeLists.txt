@@ -42,3 +42,9 @@ add_test(NAME docs_patrol_commands_print_what_it_shows
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_commands.py ${PROJECT_SOURCE_DIR}/docs/patrol.md
           ${CMAKE_CURRENT_BINARY_DIR}/patrol_scratch --path $<TARGET_FILE_DIR:irl> --min 3)
 set_tests_properties(docs_patrol_commands_print_what_it_shows PROPERTIES LABELS docs)
+
+# firmware_demo/README.md: its `$ irl_patrol_onboard` command on the host.
+add_test(NAME docs_firmware_demo_commands_print_what_it_shows
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_commands.py ${PROJECT_SOURCE_DIR}/firmware_demo/README.md
+          ${CMAKE_CURRENT_BINARY_DIR}/firmware_demo_scratch --path $<TARGET_FILE_DIR:irl_patrol_onboard> --min 1)
+set_tests_properties(docs_firmware_demo_commands_print_what_it_shows PROPERTIES LABELS docs)
