@@ -6,6 +6,9 @@
 #include <span>
 
 #include "irl/domains/domains.hpp"
+#include "irl/dynamics/error_models.hpp"
+#include "irl/dynamics/exact_feature_solver.hpp"
+#include "irl/dynamics/transition_features.hpp"
 #include "irl/irl.hpp"
 #include "irl/multi/mirl_star.hpp"
 #include "irl/platform/clock.hpp"
@@ -50,14 +53,20 @@ constexpr MirlStarCapacity LearnerCapacity() {
 }
 constexpr MirlStarCapacity kLearnerCapacity = LearnerCapacity();
 
+/// The transition-feature program: the differential-drive mapping's 4 features, whose 4
+/// distinct feature sets (one per action) are its constraints (section 7.3.1).
+constexpr std::int32_t kTransitionFeatures = kPatrolTransitionFeatures;
+constexpr std::int32_t kMaxConstraints = 4;
+
 /// Every workspace, sized from the workspaces' own Bytes().
 constexpr std::size_t kLearnerBytes = MirlStarWorkspace::Bytes(kAgentSizes, kLearnerCapacity);
 constexpr std::size_t kObserverBytes = PatrolObserverWorkspace::Bytes(kSizes, kAgents, kMap, kHorizon);
+constexpr std::size_t kDynamicsBytes = ExactFeatureSolverWorkspace::Bytes(kTransitionFeatures, kMaxConstraints);
 
 /// The RAM budget of the whole image (data, bss and stack) is 256 KiB; the workspaces must leave
 /// room in it for the stack and the rest of the program. The model is constant (flash).
 constexpr std::size_t kWorkspaceBudget = 192 * 1024;
-static_assert(kLearnerBytes + kObserverBytes <= kWorkspaceBudget,
+static_assert(kLearnerBytes + kObserverBytes + kDynamicsBytes <= kWorkspaceBudget,
               "the observer's workspaces do not fit the 192 KiB left for them");
 
 // ---- Static storage, as on the robot --------------------------------------------------------------
@@ -68,6 +77,13 @@ constexpr PatrolViewTable kViews(kMap);
 FixedTrajectories<kAgents, kAgents * kPatrolLogSteps> g_observed;
 FixedArena<kLearnerBytes> g_learner_memory;
 FixedArena<kObserverBytes> g_observer_memory;
+FixedArena<kDynamicsBytes> g_dynamics_memory;
+TransitionFeatures<kPatrolStates, kPatrolActions> g_transition_model;
+std::int32_t g_intended[kStates * kPatrolActions];
+std::uint8_t g_feature_masks[kStates * kPatrolActions];
+double g_state_xy[2 * kStates];
+FeatureConstraint g_constraints[kMaxConstraints];
+double g_feature_probabilities[kTransitionFeatures];
 MirlStarWorkspace g_learner;
 PatrolObserverWorkspace g_observer;
 std::uint8_t g_visible[kStates];
@@ -145,6 +161,10 @@ struct Report {
   std::int32_t start_step = -1;
   std::uint64_t learn_ns = 0;
   std::uint64_t predict_ns = 0;
+  std::uint64_t dynamics_ns = 0;
+  ObservedTransitionCounts transitions{};
+  FeatureProbabilitySummary feature_solve{};
+  ErrorModelSelection error_model{};
 };
 
 bool Fail(Report& r, const char* step, Status status) {
@@ -236,6 +256,37 @@ bool PredictAndPlan(const InteractionModel& model, std::span<const MdpView> mdps
       if (plan.Move(k, kMap.start) != 0) r.start_step = r.now + k;
     }
   }
+  return true;
+}
+
+/// The patrollers' transition function learned from the log (chapter 5): the observed success
+/// rates of the state-actions seen with their next state, pooled by feature set, give the
+/// features' success probabilities by the exact program (section 5.2.2), and the unintended
+/// outcomes choose the error model (Eq. 5.5). Both patrollers share one model.
+bool LearnDynamics(Report& r) {
+  IRL_FIRMWARE_STEP(r, "transition features", PatrolTransitionFeatureTable(g_intended, g_feature_masks));
+  IRL_FIRMWARE_STEP(r, "transition features", g_transition_model.Reset(kPatrolStates, kPatrolActions, kTransitionFeatures));
+  for (std::int32_t s = 0; s < kPatrolStates; ++s) {
+    for (std::int32_t a = 0; a < kPatrolActions; ++a) {
+      const auto row = static_cast<std::size_t>(s * kPatrolActions + a);
+      IRL_FIRMWARE_STEP(r, "transition features",
+                        g_transition_model.Set(s, a, g_intended[row], TransitionFeatureMask{g_feature_masks[row]}));
+    }
+  }
+  IRL_FIRMWARE_STEP(r, "transition counts",
+                    CountFeatureConstraints(g_transition_model, g_observed, g_constraints, &r.transitions));
+  ExactFeatureSolverWorkspace workspace;
+  IRL_FIRMWARE_STEP(r, "dynamics memory",
+                    workspace.Create(g_dynamics_memory.arena(), kTransitionFeatures, r.transitions.constraints));
+  for (double& p : g_feature_probabilities) p = 1.0;
+  IRL_FIRMWARE_STEP(r, "exact feature program",
+                    SolveFeatureProbabilitiesExact(
+                        std::span<const FeatureConstraint>(g_constraints, static_cast<std::size_t>(r.transitions.constraints)),
+                        kTransitionFeatures, ExactFeatureSolverOptions{}, workspace, g_feature_probabilities,
+                        &r.feature_solve));
+  IRL_FIRMWARE_STEP(r, "positions", PatrolStatePositions(PatrolOptions{}, g_state_xy));
+  const StatePositions positions{g_state_xy, kPatrolNearbyRadius};
+  IRL_FIRMWARE_STEP(r, "error models", ChooseErrorModel(g_transition_model, g_observed, positions, &r.error_model));
   return true;
 }
 
@@ -356,16 +407,41 @@ void PrintReport(const Report& r) {
     }
     line.Append(',');
     Emit(line);
+    line = Member("transitions");
+    line.Append("{\"observed\": ").AppendInt(r.transitions.transitions);
+    line.Append(", \"intended\": ").AppendInt(r.transitions.successes);
+    line.Append(", \"constraints\": ").AppendInt(r.transitions.constraints);
+    line.Append(", \"residual\": ");
+    AppendNumber(line, r.feature_solve.constraint_residual);
+    line.Append(", \"error_model\": ");
+    AppendQuoted(line, ErrorModelName(r.error_model.best));
+    line.Append("},");
+    Emit(line);
+    for (const bool bits : {false, true}) {
+      line = Member(bits ? "feature_probabilities_bits" : "feature_probabilities");
+      line.Append('[');
+      for (std::size_t f = 0; f < static_cast<std::size_t>(kTransitionFeatures); ++f) {
+        if (f > 0) line.Append(", ");
+        if (bits) {
+          AppendBits(line, g_feature_probabilities[f]);
+        } else {
+          AppendNumber(line, g_feature_probabilities[f]);
+        }
+      }
+      line.Append("],");
+      Emit(line);
+    }
   }
   line = Member("target");
   line.Append("{\"name\": ");
   AppendQuoted(line, TargetName());
   line.Append(", \"learn_ns\": ").AppendUnsigned(r.learn_ns);
   line.Append(", \"predict_and_plan_ns\": ").AppendUnsigned(r.predict_ns);
+  line.Append(", \"dynamics_ns\": ").AppendUnsigned(r.dynamics_ns);
 #if defined(IRL_FIRMWARE_PAINT_STACK)
   line.Append(", \"stack_bytes\": ").AppendUnsigned(StackHighWater());
 #endif
-  line.Append(", \"workspace_bytes\": ").AppendUnsigned(kLearnerBytes + kObserverBytes).Append('}');
+  line.Append(", \"workspace_bytes\": ").AppendUnsigned(kLearnerBytes + kObserverBytes + kDynamicsBytes).Append('}');
   Emit(line);
   Line close;
   close.Append('}');
@@ -385,8 +461,12 @@ bool Run(Report& r) {
   r.learn_ns = t1 - t0;
   if (!learned) return false;
   const bool planned = PredictAndPlan(model, mdps, r);
-  r.predict_ns = platform::NowNanoseconds() - t1;
-  return planned;
+  const std::uint64_t t2 = platform::NowNanoseconds();
+  r.predict_ns = t2 - t1;
+  if (!planned) return false;
+  const bool dynamics = LearnDynamics(r);
+  r.dynamics_ns = platform::NowNanoseconds() - t2;
+  return dynamics;
 }
 
 }  // namespace

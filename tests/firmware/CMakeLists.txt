@@ -73,7 +73,7 @@ if(IRL_TARGET STREQUAL "baremetal")
                        firmware.footprint_check_catches_an_image_over_budget
                        PROPERTIES FIXTURES_REQUIRED patrol_onboard_run)
   set_tests_properties(firmware.footprint_check_catches_an_image_over_budget PROPERTIES
-                       PASS_REGULAR_EXPRESSION "is over its budget")
+                       PASS_REGULAR_EXPRESSION "over budget:")
 
   foreach(image irl_smoke irl_patrol_onboard irl_clock_check irl_fault_check irl_exit_status_check)
     add_test(NAME firmware.${image}_has_no_heap_or_exceptions

@@ -47,5 +47,5 @@ math(EXPR flash_budget_kib "${FLASH_BUDGET} / 1024")
 message("${ELF}:\n  flash ${flash} bytes (${flash_kib} KiB) of ${flash_budget_kib} KiB\n"
         "  RAM ${ram} bytes (${ram_kib} KiB) of ${ram_budget_kib} KiB: .data ${data} + .bss ${bss} + stack ${stack}")
 if(ram GREATER RAM_BUDGET OR flash GREATER FLASH_BUDGET)
-  message(FATAL_ERROR "${ELF} is over its budget")
+  message(FATAL_ERROR "over budget: ${ELF}")
 endif()
