@@ -2,8 +2,8 @@
 #  - the smoke program (smoke.cpp): each core algorithm on a seeded random MDP, results as bits;
 #    irl_smoke_host on the host, irl_smoke.elf on the Cortex-M7 (semihosting under QEMU);
 #  - the patrol observer (patrol_onboard.cpp): learns two patrollers from a canned observation
-#    log with mIRL*+Int, predicts them and plans a way past; irl_patrol_onboard on the host and on
-#    aarch64 Linux, irl_patrol_onboard.elf on the Cortex-M7.
+#    log with mIRL*+Int, predicts them, plans a way past and learns their transition function;
+#    irl_patrol_onboard on the host and on aarch64 Linux, irl_patrol_onboard.elf on the Cortex-M7.
 # tests/firmware runs them on each target and compares the outputs byte for byte.
 set(IRL_SMOKE_SOURCES main.cpp smoke.cpp)
 set(IRL_PATROL_SOURCES patrol_main.cpp patrol_onboard.cpp)

@@ -2,6 +2,8 @@
 //   irl patrol --map small --method known-policy --observe 180 --observability 0.5 --seed 7 --no-clock --observations F
 // What the observer saw of the 2 patrollers in 90 steps: {state, action} per step, -1 where
 // hidden. Regenerate it with firmware_demo/make_patrol_log.cmake; a test checks that it matches.
+inline constexpr std::uint64_t kPatrolLogSeed = 7;
+inline constexpr double kPatrolLogObservability = 0.5;
 inline constexpr std::int32_t kPatrolLogAgents = 2;
 inline constexpr std::int32_t kPatrolLogSteps = 90;
 inline constexpr std::int16_t kPatrolLog[kPatrolLogAgents][kPatrolLogSteps][2] = {

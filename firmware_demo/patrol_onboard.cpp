@@ -31,9 +31,10 @@ constexpr std::size_t kFeatures = kPatrolFeatures;
 constexpr std::size_t kStates = kPatrolStates;
 constexpr const PatrolTaskMap& kMap = kPatrolSmallTask;
 
-/// The attempt the log comes from: `irl patrol --seed 7 --observe 180 --observability 0.5`.
-constexpr std::uint64_t kSeed = 7;
-constexpr double kObservability = 0.5;
+/// The attempt the log comes from (`irl patrol --seed 7 --observe 180 --observability 0.5`): its
+/// seed draws the learner's and the forecast's random numbers as irl patrol's does.
+constexpr std::uint64_t kSeed = kPatrolLogSeed;
+constexpr double kObservability = kPatrolLogObservability;
 /// Steps of the time-extended MDP (section 7.1.1) and projections averaged by the forecast.
 constexpr std::int32_t kHorizon = 60;
 constexpr std::int32_t kForecastRollouts = 1;
@@ -117,6 +118,20 @@ void AppendBits(Line& line, double value) {
   line.Append('"').AppendHexBits(value).Append('"');
 }
 
+/// `[x, y, ...]`: as numbers, or as quoted bit patterns.
+void AppendArray(Line& line, std::span<const double> values, bool bits) {
+  line.Append('[');
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    if (k > 0) line.Append(", ");
+    if (bits) {
+      AppendBits(line, values[k]);
+    } else {
+      AppendNumber(line, values[k]);
+    }
+  }
+  line.Append(']');
+}
+
 // ---- The stack's high-water mark (Cortex-M: by painting) ----------------------------------------
 
 #if defined(IRL_FIRMWARE_PAINT_STACK)
@@ -131,7 +146,8 @@ constexpr std::uint32_t kPaint = 0xC5AC5AC5u;
   for (std::uint32_t* p = irl_bss_end; p + 64 < sp; ++p) *p = kPaint;
 }
 
-/// Bytes of stack used since PaintStack: from the top down to the lowest word not still painted.
+/// Bytes of stack used since PaintStack: from the top of RAM down to the lowest word not still
+/// painted. The 256 bytes PaintStack leaves below its stack pointer count as used, so it errs high.
 std::size_t StackHighWater() {
   const std::uint32_t* p = irl_bss_end;
   while (p < irl_stack_top && *p == kPaint) ++p;
@@ -224,25 +240,9 @@ bool Learn(const InteractionModel& model, std::span<const MdpView> mdps, Report&
 /// takes it when the computing is not charged (`irl patrol --no-clock`).
 bool PredictAndPlan(const InteractionModel& model, std::span<const MdpView> mdps, Report& r) {
   PatrolObserverWorkspace& w = g_observer;
-  const std::size_t rows = kSizes.rows();
-  for (std::size_t i = 0; i < kWidth; ++i) {
-    IRL_FIRMWARE_STEP(r, "prediction", ComputeReward(mdps[i], w.weights.subspan(i * kFeatures, kFeatures), w.reward));
-    IRL_FIRMWARE_STEP(r, "prediction",
-                      SolveValueIteration(mdps[i], w.reward, {}, w.value_iteration, w.values, w.greedy, nullptr));
-    const std::span<double> policy = w.stochastic.subspan(i * rows, rows);
-    IRL_FIRMWARE_STEP(r, "prediction", DeterministicToStochastic(mdps[i], w.greedy, policy));
-    IRL_FIRMWARE_STEP(r, "prediction", PrepareSampling(mdps[i], policy, {}, w.samplers[i]));
-  }
+  IRL_FIRMWARE_STEP(r, "prediction", PreparePatrolPredictions(mdps, w));
   r.now = kPatrolLogSteps;
-  for (std::int32_t i = 0; i < kAgents; ++i) {
-    const std::span<const Step> part = g_observed.Trajectory(i);
-    for (std::size_t t = part.size(); t-- > 0;) {
-      if (part[t].state_observed()) {
-        r.sightings[i] = PatrolSighting{static_cast<std::int32_t>(t), part[t].state};
-        break;
-      }
-    }
-  }
+  for (std::int32_t i = 0; i < kAgents; ++i) r.sightings[i] = LastPatrolSighting(g_observed, i, r.now);
   const JointAgents predicted{mdps, w.samplers, w.profile};
   PatrolForecast forecast{kMap.cells, kHorizon, 0, w.seen, g_positions};
   Rng rng(PatrolStreamSeed(kSeed, kPatrolStreamObserver));
@@ -292,39 +292,22 @@ bool LearnDynamics(Report& r) {
 
 // ---- The report --------------------------------------------------------------------------------------
 
-void PrintWeights(const char* name, bool bits) {
-  Line line = Member(name);
+void PrintWeights(bool bits) {
+  Line line = Member(bits ? "weights_bits" : "weights");
   line.Append('[');
   for (std::size_t i = 0; i < kWidth; ++i) {
-    line.Append(i == 0 ? "[" : ", [");
-    for (std::size_t f = 0; f < kFeatures; ++f) {
-      if (f > 0) line.Append(", ");
-      const double x = g_observer.weights[i * kFeatures + f];
-      if (bits) {
-        AppendBits(line, x);
-      } else {
-        AppendNumber(line, x);
-      }
-    }
-    line.Append(']');
+    if (i > 0) line.Append(", ");
+    AppendArray(line, std::span<const double>(g_observer.weights).subspan(i * kFeatures, kFeatures), bits);
   }
   line.Append("],");
   Emit(line);
 }
 
-void PrintOmega(const Report& r, bool bits) {
-  Line line = Member(bits ? "omega_bits" : "omega");
-  line.Append('[');
-  for (std::int32_t e = 0; e < r.equilibria; ++e) {
-    if (e > 0) line.Append(", ");
-    const double x = g_learner.best_omega[static_cast<std::size_t>(e)];
-    if (bits) {
-      AppendBits(line, x);
-    } else {
-      AppendNumber(line, x);
-    }
-  }
-  line.Append("],");
+/// `  "name": [...],` of one array.
+void PrintArray(const char* name, std::span<const double> values, bool bits) {
+  Line line = Member(name);
+  AppendArray(line, values, bits);
+  line.Append(',');
   Emit(line);
 }
 
@@ -365,13 +348,14 @@ void PrintReport(const Report& r) {
     AppendNumber(line, r.summary.objective);
     line.Append("},");
     Emit(line);
-    PrintWeights("weights", false);
-    PrintWeights("weights_bits", true);
+    PrintWeights(false);
+    PrintWeights(true);
     line = Member("equilibrium");
     line.Append('[').AppendInt(g_observer.profile[0]).Append(", ").AppendInt(g_observer.profile[1]).Append("],");
     Emit(line);
-    PrintOmega(r, false);
-    PrintOmega(r, true);
+    const std::span<const double> omega = std::span<const double>(g_learner.best_omega).first(static_cast<std::size_t>(r.equilibria));
+    PrintArray("omega", omega, false);
+    PrintArray("omega_bits", omega, true);
     line = Member("sightings");
     line.Append('[');
     for (std::size_t i = 0; i < kWidth; ++i) {
@@ -417,20 +401,8 @@ void PrintReport(const Report& r) {
     AppendQuoted(line, ErrorModelName(r.error_model.best));
     line.Append("},");
     Emit(line);
-    for (const bool bits : {false, true}) {
-      line = Member(bits ? "feature_probabilities_bits" : "feature_probabilities");
-      line.Append('[');
-      for (std::size_t f = 0; f < static_cast<std::size_t>(kTransitionFeatures); ++f) {
-        if (f > 0) line.Append(", ");
-        if (bits) {
-          AppendBits(line, g_feature_probabilities[f]);
-        } else {
-          AppendNumber(line, g_feature_probabilities[f]);
-        }
-      }
-      line.Append("],");
-      Emit(line);
-    }
+    PrintArray("feature_probabilities", g_feature_probabilities, false);
+    PrintArray("feature_probabilities_bits", g_feature_probabilities, true);
   }
   line = Member("target");
   line.Append("{\"name\": ");

@@ -4,7 +4,8 @@
 /// It holds the small patrol map (124 patroller states) and what an observer saw of two
 /// patrollers in 90 steps (patrol_log.inc) as constant data, learns the patrollers' rewards and
 /// their equilibrium with mIRL*+Int, predicts them from where they were last seen, plans the
-/// observer's way past them and prints one JSON object. Everything in it but the "target" member
+/// observer's way past them, learns their transition function from the same log (transition
+/// features, chapter 5) and prints one JSON object. Everything in it but the "target" member
 /// is the same, byte for byte, on every target; firmware_demo/README.md explains the fields.
 
 namespace irl::firmware {

@@ -1,6 +1,6 @@
 # The core's unit and property tests. They run on the host, under the sanitizers, and on aarch64
 # under qemu.
-irl_add_test(NAME core_math_test SOURCES math_test.cpp random_test.cpp LIBS irl_core irl_domains)
+irl_add_test(NAME core_math_test SOURCES math_test.cpp random_test.cpp text_test.cpp LIBS irl_core irl_domains)
 irl_add_test(NAME core_mdp_test SOURCES mdp_test.cpp trajectory_test.cpp LIBS irl_core irl_domains)
 irl_add_test(NAME core_solvers_test
   SOURCES value_iteration_test.cpp soft_value_iteration_test.cpp policy_evaluation_test.cpp

@@ -338,6 +338,17 @@ TEST(ForecastPatrol, OnDeterministicMovesOneProjectionFromTheLastSightingIsTheTr
       ASSERT_EQ(p.forecast.Probability(k, c), truth.Contains(c) ? 1.0 : 0.0) << "step " << now + k << " cell " << c;
     }
   }
+  // What the observer saw tells the same last sightings as the mission seen through `visible`.
+  auto observed = std::make_unique<FixedTrajectories<1, 200>>();
+  ASSERT_EQ(ObservePatrolMission(mission.view, visible, 0, 200, *observed), Status::kOk);
+  for (const std::int32_t before : {0, 1, seen.step, seen.step + 1, now, 199, 200, 500}) {
+    const PatrolSighting a = LastPatrolSighting(mission.view, visible, 0, before);
+    const PatrolSighting b = LastPatrolSighting(*observed, 0, before);
+    EXPECT_EQ(a.step, b.step) << before;
+    EXPECT_EQ(a.state, b.state) << before;
+  }
+  EXPECT_EQ(LastPatrolSighting(*observed, 0, now).step, seen.step);
+  EXPECT_EQ(LastPatrolSighting(*observed, 1, now).step, -1);  // no such part
   // Room for positions of another length is refused, as is a sighting at or after `now`.
   std::vector<std::int32_t> short_positions(60);
   p.forecast.positions = short_positions;

@@ -52,7 +52,7 @@ if(IRL_TARGET STREQUAL "baremetal")
       -DHOST_EXE=${IRL_HOST_PATROL_EXE}
       -DHOST_TARGET=irl_patrol_onboard
       -DNAME=patrol_onboard
-      "-DDROP=^ +.target.: "
+      -DDROP_MEMBER=target
       -DTIMEOUT=1200
       "-DSOURCES=${PROJECT_SOURCE_DIR}/firmware_demo/patrol_onboard.cpp;${PROJECT_SOURCE_DIR}/firmware_demo/patrol_log.inc"
       -DOUTPUT_DIR=${IRL_FIRMWARE_OUTPUT}
@@ -117,7 +117,7 @@ elseif(IRL_TARGET STREQUAL "linux-cross")
   add_test(NAME firmware.patrol_onboard_on_aarch64_matches_host
     COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}" -DEXE=$<TARGET_FILE:irl_patrol_onboard>
             -DHOST_EXE=${IRL_HOST_PATROL_EXE} -DHOST_TARGET=irl_patrol_onboard -DNAME=patrol_onboard
-            "-DDROP=^ +.target.: " -DTIMEOUT=600 -DOUTPUT_DIR=${IRL_FIRMWARE_OUTPUT}
+            -DDROP_MEMBER=target -DTIMEOUT=600 -DOUTPUT_DIR=${IRL_FIRMWARE_OUTPUT}
             -P ${IRL_FIRMWARE_SCRIPTS}/compare_with_host.cmake)
   set_tests_properties(firmware.patrol_onboard_on_aarch64_matches_host PROPERTIES TIMEOUT 700)
 elseif(IRL_TARGET STREQUAL "host")

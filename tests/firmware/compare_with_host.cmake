@@ -1,8 +1,9 @@
 # ctest script: a firmware program on a target must print byte for byte what its host build
-# prints, after dropping the lines that match DROP (the target's own name and counts).
+# prints, but for the line of the JSON member DROP_MEMBER when one is named (the target's own
+# name and counts).
 #   Cortex-M7:  cmake -DQEMU=qemu-system-arm -DELF=image.elf [-DICOUNT=ON] ...
 #   aarch64:    cmake "-DEMULATOR=qemu-aarch64;-L;/usr/aarch64-linux-gnu" -DEXE=program ...
-#   both:       -DHOST_EXE=<host build> -DNAME=<output prefix> -DOUTPUT_DIR=... [-DDROP=<regex>]
+#   both:       -DHOST_EXE=<host build> -DNAME=<output prefix> -DOUTPUT_DIR=... [-DDROP_MEMBER=<name>]
 #               [-DSOURCES=a.cpp;b.cpp] [-DHOST_TARGET=<host target name, for the hint>]
 #               [-DTIMEOUT=<s>] -P compare_with_host.cmake
 # The target's full output is kept in OUTPUT_DIR/<NAME>_target.txt for later checks.
@@ -67,29 +68,56 @@ if(NOT target_result STREQUAL "0")
   message(FATAL_ERROR "running ${shown} failed: ${target_result}")
 endif()
 
-# The compared texts: every line but those matching DROP.
-function(irl_compared_text file out_var)
-  file(STRINGS "${file}" lines)
-  set(text "")
-  foreach(line IN LISTS lines)
-    if(DROP AND line MATCHES "${DROP}")
-      continue()
+# With DROP_MEMBER=<name>, the line of the JSON member "<name>" (the target's own name and
+# counts) is taken out of both outputs, and the rest must agree byte for byte: the outputs are
+# read as hexadecimal text (file(READ) in text mode would drop carriage returns) and cut at the
+# member's line.
+function(irl_without_member file member out_var)
+  file(READ "${file}" hex HEX)
+  string(HEX "\"${member}\": " marker)
+  string(FIND "${hex}" "${marker}" at)
+  math(EXPR odd "${at} % 2")
+  if(at LESS 0 OR odd)
+    message(FATAL_ERROR "${file} has no member \"${member}\"")
+  endif()
+  # Back to the start of its line (after the previous line feed, 0a at a byte boundary) ...
+  set(begin ${at})
+  while(begin GREATER 0)
+    math(EXPR before "${begin} - 2")
+    string(SUBSTRING "${hex}" ${before} 2 byte)
+    if(byte STREQUAL "0a")
+      break()
     endif()
-    string(APPEND text "${line}\n")
-  endforeach()
-  set(${out_var} "${text}" PARENT_SCOPE)
+    set(begin ${before})
+  endwhile()
+  # ... and on to the end of it, its line feed included.
+  string(LENGTH "${hex}" length)
+  set(end ${at})
+  while(end LESS length)
+    string(SUBSTRING "${hex}" ${end} 2 byte)
+    math(EXPR end "${end} + 2")
+    if(byte STREQUAL "0a")
+      break()
+    endif()
+  endwhile()
+  string(SUBSTRING "${hex}" 0 ${begin} head)
+  string(SUBSTRING "${hex}" ${end} -1 tail)
+  set(${out_var} "${head}${tail}" PARENT_SCOPE)
 endfunction()
-if(DROP)
-  irl_compared_text("${host_out}" host_text)
-  irl_compared_text("${target_out}" target_text)
-  set(host_cmp "${OUTPUT_DIR}/${NAME}_host.compared.txt")
-  set(target_cmp "${OUTPUT_DIR}/${NAME}_target.compared.txt")
-  file(WRITE "${host_cmp}" "${host_text}")
-  file(WRITE "${target_cmp}" "${target_text}")
-else()
-  set(host_cmp "${host_out}")
-  set(target_cmp "${target_out}")
+if(DROP_MEMBER)
+  irl_without_member("${host_out}" "${DROP_MEMBER}" host_hex)
+  irl_without_member("${target_out}" "${DROP_MEMBER}" target_hex)
+  if(host_hex STREQUAL target_hex)
+    string(LENGTH "${host_hex}" compared)
+    math(EXPR compared "${compared} / 2")
+    file(STRINGS "${target_out}" own REGEX "\"${DROP_MEMBER}\": ")
+    message("${shown} prints what ${HOST_EXE} prints, byte for byte (${compared} bytes compared); "
+            "its own line:\n${own}")
+    return()
+  endif()
 endif()
+set(host_cmp "${host_out}")
+set(target_cmp "${target_out}")
 
 execute_process(COMMAND "${CMAKE_COMMAND}" -E compare_files "${host_cmp}" "${target_cmp}" RESULT_VARIABLE same)
 file(SIZE "${host_cmp}" host_bytes)
@@ -122,9 +150,4 @@ if(NOT same EQUAL 0)
   message(FATAL_ERROR "The output of ${shown} (${target_bytes} bytes compared, ${target_out}) differs from the "
                       "host's (${host_bytes} bytes, ${host_out}); see the difference above.")
 endif()
-if(DROP)
-  file(STRINGS "${target_out}" ignored REGEX "${DROP}")
-  message("${shown} prints what ${HOST_EXE} prints (${host_bytes} bytes compared); its own lines:\n${ignored}")
-else()
-  message("The output of ${shown} is byte-identical to ${HOST_EXE} (${host_bytes} bytes).")
-endif()
+message("The output of ${shown} is byte-identical to ${HOST_EXE} (${host_bytes} bytes).")

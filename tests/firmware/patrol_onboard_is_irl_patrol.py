@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """The firmware's patrol observer decides what `irl patrol` decides on the same attempt.
 
-Runs `irl patrol --method mirl-star-int --seed 7 --observe 180 --observability 0.5 --no-clock`
-(the host's observer, with its default workspaces and the model built in RAM) and the firmware
-program (lean workspaces, the model in constant tables, the log embedded), and requires the same
-learned weights and omega to the bit, the same equilibrium and the same start step.
+Runs the firmware program (lean workspaces, the model in constant tables, the log embedded) and
+`irl patrol --method mirl-star-int --no-clock` on the attempt its log comes from (its seed,
+observability and 2-second steps, as the program reports them: seed 7, 0.5, 180 s), the host's
+observer with its default workspaces and the model built in RAM, and requires the same learned
+weights and omega to the bit, the same equilibrium and the same start step.
 
 usage: patrol_onboard_is_irl_patrol.py IRL PROGRAM
 """
@@ -20,11 +21,13 @@ def bits(x):
 
 def main():
     irl, program = sys.argv[1], sys.argv[2]
-    host = json.loads(subprocess.run(
-        [irl, "patrol", "--map", "small", "--method", "mirl-star-int", "--observe", "180",
-         "--observability", "0.5", "--seed", "7", "--no-clock", "--quiet"],
-        check=True, capture_output=True, text=True).stdout)
     firmware = json.loads(subprocess.run([program], check=True, capture_output=True, text=True).stdout)
+    log = firmware["log"]  # the attempt the embedded log comes from
+    host = json.loads(subprocess.run(
+        [irl, "patrol", "--map", "small", "--method", "mirl-star-int",
+         "--observe", str(2 * log["steps"]), "--observability", str(log["observability"]),
+         "--seed", str(log["seed"]), "--no-clock", "--quiet"],
+        check=True, capture_output=True, text=True).stdout)
     failures = []
 
     def same(what, a, b):

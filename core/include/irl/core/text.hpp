@@ -48,7 +48,8 @@ class TextBuffer {
     }
     return *this;
   }
-  /// Fixed-point rendering with `decimals` digits (at most 9), for people; not exact.
+  /// Fixed-point rendering with `decimals` digits (0 to 9), for people; not exact. Magnitudes
+  /// above 1e18 print as "inf"; large ones get fewer decimals, as many as 64 bits hold.
   TextBuffer& AppendFixed(double value, int decimals) {
     if (value != value) return Append("nan");
     if (value < 0) {
@@ -57,11 +58,14 @@ class TextBuffer {
     }
     if (value > 1e18) return Append("inf");
     if (decimals > 9) decimals = 9;
+    if (decimals < 0) decimals = 0;
     std::uint64_t scale = 1;
     for (int i = 0; i < decimals; ++i) scale *= 10;
+    // value * scale + 0.5 must be below 2^64 (about 1.8e19) for the conversion to be defined.
+    while (scale > 1 && value * static_cast<double>(scale) >= 1.8e19) scale /= 10;
     const auto scaled = static_cast<std::uint64_t>(value * static_cast<double>(scale) + 0.5);
     AppendUnsigned(scaled / scale);
-    if (decimals > 0) {
+    if (scale > 1) {
       Put('.');
       std::uint64_t fraction = scaled % scale;
       for (std::uint64_t div = scale / 10; div > 0; div /= 10) {

@@ -121,11 +121,11 @@ struct MirlStarCapacity {
   std::size_t steps = 0;         ///< of the joint set
   int horizon = 0;               ///< longest part
   std::int32_t trace_rows = 0;   ///< omega trace rows kept (iterations)
-  /// Storage for kIgnore's per-agent IRL* searches: each agent's copy of its trajectories, its
-  /// per-step visitation and demonstration statistics (horizon x S doubles each) and its own
-  /// Nelder-Mead simplex. The joint methods (kKnownEquilibrium, kWeighted) use none of it; false
-  /// leaves it out, which on the 124-state patrol with 90-step parts saves about 0.37 MB, and
-  /// SolveMirlStar then refuses kIgnore with kCapacityExceeded. Results are the same either way.
+  /// Storage for kIgnore's per-agent IRL* searches: each agent's copy of its trajectories and
+  /// its per-step visitation and demonstration statistics (horizon x S doubles each). The joint
+  /// methods (kKnownEquilibrium, kWeighted) use none of it; false sizes those for one step and
+  /// no trajectory, which on the 124-state patrol with two 90-step parts saves 357,472 bytes,
+  /// and SolveMirlStar then refuses kIgnore with kCapacityExceeded. Results are the same either way.
   bool per_agent_searches = true;
 };
 

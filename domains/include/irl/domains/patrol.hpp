@@ -431,7 +431,8 @@ struct PatrolMdpTables {
 };
 
 /// Fills PatrolMdpTables from `options` (which must be valid: PatrolOptions::Validate is not a
-/// constant expression). O(S A cells).
+/// constant expression). Meant for constant expressions: the tables are 77 KB, returned by value,
+/// which at run time on a microcontroller would land on its stack. O(S A cells).
 [[nodiscard]] constexpr PatrolMdpTables MakePatrolMdpTables(const PatrolOptions& options) {
   PatrolMdpTables t;
   t.discount = options.discount;

@@ -381,6 +381,21 @@ struct PatrolSighting {
   return PatrolSighting{};
 }
 
+/// The last step before `before` at which agent i's part of an observed joint trajectory (part i
+/// of `observed`, the layout ObservePatrolMission writes) has its state seen: what the observer
+/// knows of the agent when it has only what it saw. Never seen (or no such part): step -1.
+/// O(before).
+[[nodiscard]] inline PatrolSighting LastPatrolSighting(const TrajectoryStorage& observed, std::int32_t agent,
+                                                       std::int32_t before) {
+  if (agent < 0 || agent >= observed.size()) return PatrolSighting{};
+  const std::span<const Step> part = observed.Trajectory(agent);
+  const auto last = before < 0 ? std::size_t{0} : (static_cast<std::size_t>(before) < part.size() ? static_cast<std::size_t>(before) : part.size());
+  for (std::size_t t = last; t-- > 0;) {
+    if (part[t].state_observed()) return PatrolSighting{static_cast<std::int32_t>(t), part[t].state};
+  }
+  return PatrolSighting{};
+}
+
 /// The forecast: seen[k * cells + c] counts the projections in which a patroller sees observer
 /// cell c at step now + k, k = 0..horizon.
 struct PatrolForecast {
@@ -773,6 +788,26 @@ struct PatrolObserverWorkspace {
   }
 };
 
+/// The observer's prediction of each patroller from the learned weights in w.weights (agent by
+/// agent): the optimal policy of its weights on mdps[i] (value iteration with default options),
+/// kept in w.stochastic and prepared for sampling in w.samplers[i]. Fails with kInvalidArgument
+/// on sizes, or a solver's status. O(N (value iteration)).
+[[nodiscard]] inline Status PreparePatrolPredictions(std::span<const MdpView> mdps, PatrolObserverWorkspace& w) {
+  const auto width = static_cast<std::size_t>(w.agents);
+  if (mdps.size() != width || mdps.empty() || w.samplers.size() != width) return Status::kInvalidArgument;
+  const auto features = static_cast<std::size_t>(mdps[0].num_features());
+  const std::size_t rows = w.reward.size();
+  if (w.weights.size() != width * features || w.stochastic.size() != width * rows) return Status::kInvalidArgument;
+  for (std::size_t i = 0; i < width; ++i) {
+    IRL_RETURN_IF_ERROR(ComputeReward(mdps[i], w.weights.subspan(i * features, features), w.reward));
+    IRL_RETURN_IF_ERROR(SolveValueIteration(mdps[i], w.reward, {}, w.value_iteration, w.values, w.greedy, nullptr));
+    const std::span<double> policy = w.stochastic.subspan(i * rows, rows);
+    IRL_RETURN_IF_ERROR(DeterministicToStochastic(mdps[i], w.greedy, policy));
+    IRL_RETURN_IF_ERROR(PrepareSampling(mdps[i], policy, {}, w.samplers[i]));
+  }
+  return Status::kOk;
+}
+
 /// One attempt of Algorithm 1 against the patrollers' true run `mission`, with the observer at
 /// `observability`:
 ///  1. it watches steps [0, observe_steps) and turns what it saw into one joint trajectory (in
@@ -845,17 +880,11 @@ template <class Learn, class Clock>
                              std::span<const std::uint8_t>(w.visible), budget, learned);
   out.learning_seconds = seconds() - learn_start;
   mission_seconds += out.learning_seconds * options.cpu_scale;
-  const auto features = static_cast<std::size_t>(mdps[0].num_features());
-  const std::size_t rows = w.reward.size();
   for (std::size_t i = 0; i < width; ++i) {
     const std::int32_t k = w.profile[i];
     if (learned.interactions && (k < 0 || k >= model.strategies())) return Status::kInvalidArgument;
-    IRL_RETURN_IF_ERROR(ComputeReward(mdps[i], w.weights.subspan(i * features, features), w.reward));
-    IRL_RETURN_IF_ERROR(SolveValueIteration(mdps[i], w.reward, {}, w.value_iteration, w.values, w.greedy, nullptr));
-    const std::span<double> policy = w.stochastic.subspan(i * rows, rows);
-    IRL_RETURN_IF_ERROR(DeterministicToStochastic(mdps[i], w.greedy, policy));
-    IRL_RETURN_IF_ERROR(PrepareSampling(mdps[i], policy, {}, w.samplers[i]));
   }
+  IRL_RETURN_IF_ERROR(PreparePatrolPredictions(mdps, w));
   const JointAgents predicted{mdps, w.samplers, w.profile};
   const auto mixture_size = static_cast<std::size_t>(learned.equilibria > 0 ? learned.equilibria : 0);
   if (mixture_size * width > w.profiles.size() || mixture_size > w.omega_thresholds.size()) {
