@@ -11,6 +11,7 @@
 #include "irl/dynamics/transition_features.hpp"
 #include "irl/irl.hpp"
 #include "irl/multi/mirl_star.hpp"
+#include "irl/multi/multi_hidden_data_em.hpp"
 #include "irl/platform/clock.hpp"
 #include "irl/platform/output.hpp"
 
@@ -54,13 +55,31 @@ constexpr MirlStarCapacity LearnerCapacity() {
 }
 constexpr MirlStarCapacity kLearnerCapacity = LearnerCapacity();
 
+/// Multi-agent Hidden Data EM with Blocked Gibbs (section 6.3), the equilibrium learned among
+/// the game's (`irl patrol --method mhdem-int`): one joint trajectory, the stationary M-step.
+constexpr MultiHiddenDataEmCapacity HiddenDataEmCapacity() {
+  MultiHiddenDataEmCapacity c;
+  c.agents = kAgents;
+  c.horizon = kPatrolLogSteps;
+  c.joint_trajectories = 1;
+  c.equilibria = kMaxEquilibria;
+  // A Blocked draw weighs one agent's hidden state-actions: at most S x A, which Bytes() and
+  // Create() always leave room for.
+  c.block_candidates = 0;
+  return c;
+}
+constexpr MultiHiddenDataEmCapacity kHiddenDataEmCapacity = HiddenDataEmCapacity();
+
 /// The transition-feature program: the differential-drive mapping's 4 features, whose 4
 /// distinct feature sets (one per action) are its constraints (section 7.3.1).
 constexpr std::int32_t kTransitionFeatures = kPatrolTransitionFeatures;
 constexpr std::int32_t kMaxConstraints = 4;
 
-/// Every workspace, sized from the workspaces' own Bytes().
-constexpr std::size_t kLearnerBytes = MirlStarWorkspace::Bytes(kAgentSizes, kLearnerCapacity);
+/// Every workspace, sized from the workspaces' own Bytes(). The two learners run one after the
+/// other and share one region.
+constexpr std::size_t kMirlStarBytes = MirlStarWorkspace::Bytes(kAgentSizes, kLearnerCapacity);
+constexpr std::size_t kHiddenDataEmBytes = MultiHiddenDataEmWorkspace::Bytes(kAgentSizes, kHiddenDataEmCapacity);
+constexpr std::size_t kLearnerBytes = kMirlStarBytes > kHiddenDataEmBytes ? kMirlStarBytes : kHiddenDataEmBytes;
 constexpr std::size_t kObserverBytes = PatrolObserverWorkspace::Bytes(kSizes, kAgents, kMap, kHorizon);
 constexpr std::size_t kDynamicsBytes = ExactFeatureSolverWorkspace::Bytes(kTransitionFeatures, kMaxConstraints);
 
@@ -86,6 +105,9 @@ double g_state_xy[2 * kStates];
 FeatureConstraint g_constraints[kMaxConstraints];
 double g_feature_probabilities[kTransitionFeatures];
 MirlStarWorkspace g_learner;
+MultiHiddenDataEmWorkspace g_hidden_data_em;
+double g_hdem_weights[kWidth * kFeatures];
+std::uint8_t g_hidden_candidates[kWidth * kStates];
 PatrolObserverWorkspace g_observer;
 std::uint8_t g_visible[kStates];
 std::uint8_t g_observed_states[kWidth * kStates];
@@ -169,6 +191,9 @@ struct Report {
   Status status = Status::kOk;
   const char* failed_step = "";
   MirlStarSummary summary{};
+  double omega[kMaxEquilibria]{};
+  MultiHiddenDataEmSummary hdem{};
+  std::int32_t hdem_profile[kWidth]{};
   std::int32_t observed_steps = 0;
   std::int32_t equilibria = 0;
   PatrolSighting sightings[kWidth]{};
@@ -178,6 +203,7 @@ struct Report {
   std::uint64_t learn_ns = 0;
   std::uint64_t predict_ns = 0;
   std::uint64_t dynamics_ns = 0;
+  std::uint64_t hdem_ns = 0;
   ObservedTransitionCounts transitions{};
   FeatureProbabilitySummary feature_solve{};
   ErrorModelSelection error_model{};
@@ -230,6 +256,31 @@ bool Learn(const InteractionModel& model, std::span<const MdpView> mdps, Report&
                     SolveMirlStar(model, mdps, g_observed, options, g_learner, g_observer.weights, &r.summary));
   for (std::size_t i = 0; i < kWidth; ++i) {
     g_observer.profile[i] = g_equilibria[static_cast<std::size_t>(r.summary.equilibrium) * kWidth + i];
+  }
+  for (std::size_t e = 0; e < static_cast<std::size_t>(r.equilibria); ++e) r.omega[e] = g_learner.best_omega[e];
+  return true;
+}
+
+/// The same patrollers learned again, by multi-agent Hidden Data EM with Blocked Gibbs and the
+/// equilibrium a latent variable of its E-step, in the region mIRL*+Int used: what
+/// `irl patrol --method mhdem-int` learns. A hidden step may be any state the observer does not see.
+bool LearnByHiddenDataEm(const InteractionModel& model, std::span<const MdpView> mdps, Report& r) {
+  g_learner_memory.arena().Reset();
+  IRL_FIRMWARE_STEP(r, "hidden data em memory",
+                    g_hidden_data_em.Create(g_learner_memory.arena(), kAgentSizes, kHiddenDataEmCapacity));
+  for (std::size_t k = 0; k < kWidth * kStates; ++k) g_hidden_candidates[k] = g_observed_states[k] != 0 ? 0 : 1;
+  MultiHiddenDataEmOptions options;
+  options.e_step = JointEStep::kGibbs;
+  options.gibbs.sampler = JointSampler::kBlocked;
+  options.gibbs.seed = PatrolStreamSeed(kSeed, kPatrolStreamLearner);
+  options.max_iterations = kPatrolHiddenDataEmIterations;
+  options.m_step.l2 = kPatrolHiddenDataEmL2;
+  options.equilibria = std::span<const std::int32_t>(g_equilibria, static_cast<std::size_t>(r.equilibria) * kWidth);
+  options.hidden_candidates = g_hidden_candidates;
+  IRL_FIRMWARE_STEP(r, "mhdem-int",
+                    SolveMultiHiddenDataEm(model, mdps, g_observed, options, g_hidden_data_em, g_hdem_weights, &r.hdem));
+  for (std::size_t i = 0; i < kWidth; ++i) {
+    r.hdem_profile[i] = g_equilibria[static_cast<std::size_t>(r.hdem.equilibrium) * kWidth + i];
   }
   return true;
 }
@@ -292,12 +343,13 @@ bool LearnDynamics(Report& r) {
 
 // ---- The report --------------------------------------------------------------------------------------
 
-void PrintWeights(bool bits) {
-  Line line = Member(bits ? "weights_bits" : "weights");
+/// `  "name": [[agent 0's], [agent 1's]],` of a learner's weights.
+void PrintWeights(const char* name, std::span<const double> weights, bool bits) {
+  Line line = Member(name);
   line.Append('[');
   for (std::size_t i = 0; i < kWidth; ++i) {
     if (i > 0) line.Append(", ");
-    AppendArray(line, std::span<const double>(g_observer.weights).subspan(i * kFeatures, kFeatures), bits);
+    AppendArray(line, weights.subspan(i * kFeatures, kFeatures), bits);
   }
   line.Append("],");
   Emit(line);
@@ -348,12 +400,12 @@ void PrintReport(const Report& r) {
     AppendNumber(line, r.summary.objective);
     line.Append("},");
     Emit(line);
-    PrintWeights(false);
-    PrintWeights(true);
+    PrintWeights("weights", g_observer.weights, false);
+    PrintWeights("weights_bits", g_observer.weights, true);
     line = Member("equilibrium");
     line.Append('[').AppendInt(g_observer.profile[0]).Append(", ").AppendInt(g_observer.profile[1]).Append("],");
     Emit(line);
-    const std::span<const double> omega = std::span<const double>(g_learner.best_omega).first(static_cast<std::size_t>(r.equilibria));
+    const std::span<const double> omega = std::span<const double>(r.omega).first(static_cast<std::size_t>(r.equilibria));
     PrintArray("omega", omega, false);
     PrintArray("omega_bits", omega, true);
     line = Member("sightings");
@@ -403,6 +455,25 @@ void PrintReport(const Report& r) {
     Emit(line);
     PrintArray("feature_probabilities", g_feature_probabilities, false);
     PrintArray("feature_probabilities_bits", g_feature_probabilities, true);
+    line = Member("hidden_data_em");
+    line.Append("{\"method\": ");
+    AppendQuoted(line, "mhdem-int");
+    line.Append(", \"sampler\": ");
+    AppendQuoted(line, "blocked");
+    line.Append(", \"iterations\": ").AppendInt(r.hdem.iterations);
+    line.Append(", \"termination\": ");
+    AppendQuoted(line, TerminationName(r.hdem.termination));
+    line.Append(", \"draws\": ").AppendInt(r.hdem.draws).Append("},");
+    Emit(line);
+    PrintWeights("hidden_data_em_weights", g_hdem_weights, false);
+    PrintWeights("hidden_data_em_weights_bits", g_hdem_weights, true);
+    line = Member("hidden_data_em_equilibrium");
+    line.Append('[').AppendInt(r.hdem_profile[0]).Append(", ").AppendInt(r.hdem_profile[1]).Append("],");
+    Emit(line);
+    const std::span<const double> posterior =
+        std::span<const double>(g_hidden_data_em.posterior).first(static_cast<std::size_t>(r.equilibria));
+    PrintArray("hidden_data_em_posterior", posterior, false);
+    PrintArray("hidden_data_em_posterior_bits", posterior, true);
   }
   line = Member("target");
   line.Append("{\"name\": ");
@@ -410,6 +481,7 @@ void PrintReport(const Report& r) {
   line.Append(", \"learn_ns\": ").AppendUnsigned(r.learn_ns);
   line.Append(", \"predict_and_plan_ns\": ").AppendUnsigned(r.predict_ns);
   line.Append(", \"dynamics_ns\": ").AppendUnsigned(r.dynamics_ns);
+  line.Append(", \"hidden_data_em_ns\": ").AppendUnsigned(r.hdem_ns);
 #if defined(IRL_FIRMWARE_PAINT_STACK)
   line.Append(", \"stack_bytes\": ").AppendUnsigned(StackHighWater());
 #endif
@@ -437,8 +509,12 @@ bool Run(Report& r) {
   r.predict_ns = t2 - t1;
   if (!planned) return false;
   const bool dynamics = LearnDynamics(r);
-  r.dynamics_ns = platform::NowNanoseconds() - t2;
-  return dynamics;
+  const std::uint64_t t3 = platform::NowNanoseconds();
+  r.dynamics_ns = t3 - t2;
+  if (!dynamics) return false;
+  const bool relearned = LearnByHiddenDataEm(model, mdps, r);
+  r.hdem_ns = platform::NowNanoseconds() - t3;
+  return relearned;
 }
 
 }  // namespace

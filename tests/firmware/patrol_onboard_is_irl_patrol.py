@@ -2,10 +2,13 @@
 """The firmware's patrol observer decides what `irl patrol` decides on the same attempt.
 
 Runs the firmware program (lean workspaces, the model in constant tables, the log embedded) and
-`irl patrol --method mirl-star-int --no-clock` on the attempt its log comes from (its seed,
-observability and 2-second steps, as the program reports them: seed 7, 0.5, 180 s), the host's
-observer with its default workspaces and the model built in RAM, and requires the same learned
-weights and omega to the bit, the same equilibrium and the same start step.
+`irl patrol --no-clock` on the attempt its log comes from (its seed, observability and 2-second
+steps, as the program reports them: seed 7, 0.5, 180 s), the host's observer with its default
+workspaces, the model built in RAM and its two-thread pool, twice: with `--method mirl-star-int`,
+whose learned weights and omega must be the firmware's to the bit, with the same equilibrium and
+start step; and with `--method mhdem-int` (multi-agent Hidden Data EM, Blocked Gibbs, the
+equilibrium learned), whose weights and equilibrium posterior must be the firmware's second
+learner's to the bit, with the same equilibrium.
 
 usage: patrol_onboard_is_irl_patrol.py IRL PROGRAM
 """
@@ -23,11 +26,16 @@ def main():
     irl, program = sys.argv[1], sys.argv[2]
     firmware = json.loads(subprocess.run([program], check=True, capture_output=True, text=True).stdout)
     log = firmware["log"]  # the attempt the embedded log comes from
-    host = json.loads(subprocess.run(
-        [irl, "patrol", "--map", "small", "--method", "mirl-star-int",
-         "--observe", str(2 * log["steps"]), "--observability", str(log["observability"]),
-         "--seed", str(log["seed"]), "--no-clock", "--quiet"],
-        check=True, capture_output=True, text=True).stdout)
+
+    def irl_patrol(method):
+        return json.loads(subprocess.run(
+            [irl, "patrol", "--map", "small", "--method", method,
+             "--observe", str(2 * log["steps"]), "--observability", str(log["observability"]),
+             "--seed", str(log["seed"]), "--no-clock", "--quiet"],
+            check=True, capture_output=True, text=True).stdout)
+
+    host = irl_patrol("mirl-star-int")
+    em = irl_patrol("mhdem-int")
     failures = []
 
     def same(what, a, b):
@@ -40,11 +48,17 @@ def main():
     same("equilibrium", host["equilibrium"], firmware["equilibrium"])
     same("start step", host["start_step"], firmware["start_step"])
     same("observed steps", host["observed_steps"], firmware["log"]["observed_steps"])
+    same("mhdem-int weights (bits)", [[bits(x) for x in agent] for agent in em["weights"]],
+         firmware["hidden_data_em_weights_bits"])
+    same("mhdem-int posterior (bits)", [bits(x) for x in em["omega"]], firmware["hidden_data_em_posterior_bits"])
+    same("mhdem-int equilibrium", em["equilibrium"], firmware["hidden_data_em_equilibrium"])
     if failures:
         print("\n".join(failures))
         return 1
-    print("the firmware's weights, omega, equilibrium %s and start step %d are irl patrol's"
+    print("the firmware's weights, omega, equilibrium %s and start step %d are irl patrol's mirl-star-int's;"
           % (firmware["equilibrium"], firmware["start_step"]))
+    print("its Hidden Data EM weights, posterior and equilibrium %s are irl patrol's mhdem-int's"
+          % (firmware["hidden_data_em_equilibrium"],))
     return 0
 
 

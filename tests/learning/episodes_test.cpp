@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <set>
@@ -139,6 +140,49 @@ TEST(StationaryForm, DualAndObjectiveAreTheFunctionsTheirGradientsDifferentiate)
   ASSERT_EQ(ComputeDemonstrationStatistics(mdp, *logs, HiddenSteps::kRequireComplete, 1.0, stats), Status::kOk);
   ASSERT_EQ(EvaluateMaxEntObjective(mdp, stats, indexed, theta, w, &other, {}), Status::kOk);
   EXPECT_GT(std::abs(other - objective), 1e-3);
+}
+
+TEST(StationaryForm, NeedsNeitherEntrySlicesNorATimeIndexedPolicy) {
+  const GoalGrid grid = MakeGoalGrid(4, 0.9);
+  const MdpView mdp = grid.mdp();
+  const auto logs = UserShapedLogs(grid, 30, 9, 11);
+  constexpr auto kStartOnly = DemonstrationStatistics::Slices::kStartOnly;
+  EXPECT_EQ(DemonstrationStatistics::Bytes(mdp.sizes, 16) - DemonstrationStatistics::Bytes(mdp.sizes, 16, kStartOnly),
+            ArenaBytes<double>(16 * static_cast<std::size_t>(mdp.num_states())));
+  ArenaBuffer buffer(DemonstrationStatistics::Bytes(mdp.sizes, 16) + MaxEntWorkspace::Bytes(mdp.sizes, 16) +
+                     DemonstrationStatistics::Bytes(mdp.sizes, 16, kStartOnly) + MaxEntWorkspace::Bytes(mdp.sizes, 1));
+  DemonstrationStatistics full, lean;
+  MaxEntWorkspace w, one_slice;
+  ASSERT_EQ(full.Create(buffer.arena, mdp.sizes, 16), Status::kOk);
+  ASSERT_EQ(w.Create(buffer.arena, mdp.sizes, 16), Status::kOk);
+  ASSERT_EQ(lean.Create(buffer.arena, mdp.sizes, 16, kStartOnly), Status::kOk);
+  ASSERT_EQ(one_slice.Create(buffer.arena, mdp.sizes, 1), Status::kOk);
+  EXPECT_TRUE(lean.entry.empty());
+  MaxEntOptions options;
+  options.policy = MaxEntPolicy::kStationary;
+  const double discount = ModelDiscount(options, mdp);
+  ASSERT_EQ(ComputeDemonstrationStatistics(mdp, *logs, HiddenSteps::kRequireComplete, discount, full), Status::kOk);
+  // The statistics reader fills the entry slices, so it refuses start-only statistics; a learner
+  // that fills its own (the multi-agent E-step) gives the stationary program what it reads.
+  EXPECT_EQ(ComputeDemonstrationStatistics(mdp, *logs, HiddenSteps::kRequireComplete, discount, lean),
+            Status::kCapacityExceeded);
+  std::copy(full.feature_counts.begin(), full.feature_counts.end(), lean.feature_counts.begin());
+  std::copy(full.start.begin(), full.start.end(), lean.start.begin());
+  std::copy(full.step_weights.begin(), full.step_weights.end(), lean.step_weights.begin());
+  lean.horizon = full.horizon;
+  lean.trajectories = full.trajectories;
+  lean.used_steps = full.used_steps;
+  const std::vector<double> theta = {0.5, -0.3, 0.2};
+  std::vector<double> g_full(3), g_lean(3);
+  double j_full = 0.0, j_lean = 0.0;
+  ASSERT_EQ(EvaluateMaxEntObjective(mdp, full, options, theta, w, &j_full, g_full), Status::kOk);
+  ASSERT_EQ(EvaluateMaxEntObjective(mdp, lean, options, theta, one_slice, &j_lean, g_lean), Status::kOk);
+  EXPECT_EQ(j_lean, j_full);
+  EXPECT_EQ(g_lean, g_full);
+  // The time-indexed program needs both, and says so instead of reading past them.
+  const MaxEntOptions indexed;
+  EXPECT_EQ(EvaluateMaxEntObjective(mdp, lean, indexed, theta, w, &j_lean, g_lean), Status::kCapacityExceeded);
+  EXPECT_EQ(EvaluateMaxEntObjective(mdp, full, indexed, theta, one_slice, &j_lean, g_lean), Status::kCapacityExceeded);
 }
 
 TEST(StationaryForm, HiddenDataEmLearnsTheGoalGridUnderOcclusionWithOnePolicy) {

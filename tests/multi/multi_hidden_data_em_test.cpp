@@ -379,6 +379,121 @@ TEST(MultiAgentEStep, TheSampledEquilibriumPosteriorIsTheExactOne) {
   EXPECT_GT(exact[static_cast<std::size_t>(std::max_element(exact.begin(), exact.end()) - exact.begin())], 0.3);
 }
 
+/// The chain start's draw written plainly: every forward weight alpha_t(s, a) stored (H S A),
+/// then backward sampling with the integer sampler. DrawAgentStart keeps only sqrt(H) messages
+/// and recomputes the rest; with the same random numbers it must draw the same completion.
+std::vector<Step> ReferenceStartDraw(const MdpView& mdp, std::span<const double> pi, std::span<const Step> part,
+                                     std::span<const std::uint8_t> mask, std::size_t agent, double floor, Rng& rng) {
+  const auto states = static_cast<std::size_t>(mdp.num_states());
+  const auto actions = static_cast<std::size_t>(mdp.num_actions());
+  const std::size_t rows = mdp.sizes.rows();
+  const std::size_t length = part.size();
+  std::vector<double> alpha(length * rows, 0.0), message(states), weights(rows);
+  std::vector<std::uint32_t> thresholds(rows);
+  for (std::size_t t = 0; t < length; ++t) {
+    if (t == 0) {
+      for (std::size_t st = 0; st < states; ++st) message[st] = part[0].state_observed() ? 1.0 : mdp.initial[st];
+    } else {
+      std::fill(message.begin(), message.end(), 0.0);
+      for (std::size_t r = 0; r < rows; ++r) {
+        const double before = alpha[(t - 1) * rows + r];
+        if (before == 0.0) continue;
+        const auto st = static_cast<std::int32_t>(r / actions);
+        const auto a = static_cast<std::int32_t>(r % actions);
+        for (int k = 0; k < mdp.SuccessorCount(st, a); ++k) {
+          message[static_cast<std::size_t>(mdp.Next(st, a, k))] += before * mdp.Probability(st, a, k);
+        }
+        message[static_cast<std::size_t>(st)] += before * detail::kStayWeight;
+      }
+    }
+    double total = 0.0;
+    for (std::size_t r = 0; r < rows; ++r) {
+      const auto st = static_cast<std::int32_t>(r / actions);
+      const auto a = static_cast<std::int32_t>(r % actions);
+      const Step& y = part[t];
+      const bool allowed = (y.state_observed() ? st == y.state : mask[agent * states + static_cast<std::size_t>(st)] != 0) &&
+                           (!y.action_observed() || a == y.action) && mdp.IsApplicable(st, a);
+      alpha[t * rows + r] = allowed ? message[static_cast<std::size_t>(st)] * (pi[r] + floor) : 0.0;
+      total += alpha[t * rows + r];
+    }
+    for (std::size_t r = 0; r < rows; ++r) alpha[t * rows + r] /= total;
+  }
+  std::vector<Step> out(length);
+  for (std::size_t t = length; t-- > 0;) {
+    for (std::size_t r = 0; r < rows; ++r) {
+      double v = alpha[t * rows + r];
+      if (v != 0.0 && t + 1 < length) {
+        const auto st = static_cast<std::int32_t>(r / actions);
+        const std::int32_t next = out[t + 1].state;
+        v *= mdp.Transition(st, static_cast<std::int32_t>(r % actions), next) + (next == st ? detail::kStayWeight : 0.0);
+      }
+      weights[r] = v;
+    }
+    if (QuantiseWeights(weights, thresholds) != Status::kOk) return {};
+    const std::size_t r = SampleQuantised(thresholds, rng);
+    out[t] = Step{static_cast<std::int32_t>(r / actions), static_cast<std::int32_t>(r % actions)};
+  }
+  return out;
+}
+
+TEST(MultiAgentEStep, TheChainStartKeepsSqrtHorizonMessagesAndDrawsWhatTheFullFilterDraws) {
+  CorridorWorld world;
+  ASSERT_TRUE(world.ok);
+  const auto policies = SoftExperts(world, 0.5);
+  ASSERT_EQ(policies.size(), 2u);
+  auto set = std::make_unique<JointSet>();
+  const std::array<int, 3> hidden{2, 3, 4};
+  ASSERT_EQ(testing::SampleCorridor(world, kProfile, 1, 40, 11, hidden, *set), Status::kOk);
+  const std::vector<std::uint8_t> mask = HiddenStates(4, 10);  // cells 2 to 4
+  const MdpSizes z = world.mdps[0].sizes;
+  const std::array<MdpSizes, 2> sizes{z, z};
+  const std::array<std::span<const double>, 2> pi{policies[0], policies[1]};
+  int draws = 0, differing_draws = 0;
+  // Capacities that are a square (36: segments of 6) and not (40: of 7), and part lengths that
+  // end inside a segment, on its last step and on its first.
+  for (const int horizon : {36, 40}) {
+    MultiHiddenDataEmCapacity c;
+    c.agents = 2;
+    c.horizon = horizon;
+    testing::ArenaBuffer buffer(MultiHiddenDataEmWorkspace::Bytes(sizes, c));
+    auto w = std::make_unique<MultiHiddenDataEmWorkspace>();
+    ASSERT_EQ(w->Create(buffer.arena, sizes, c), Status::kOk);
+    const std::size_t segment = StartSegment(static_cast<std::size_t>(horizon));
+    EXPECT_EQ(segment, horizon == 36 ? 6u : 7u);
+    EXPECT_EQ(w->alpha.size(), (StartCheckpoints(static_cast<std::size_t>(horizon)) + segment) * testing::kCorridorStates);
+    for (const std::size_t length : {std::size_t{1}, std::size_t{6}, std::size_t{7}, std::size_t{8}, std::size_t{23},
+                                     static_cast<std::size_t>(horizon)}) {
+      for (std::size_t agent = 0; agent < 2; ++agent) {
+        const std::span<const Step> part = set->Trajectory(static_cast<std::int32_t>(agent)).first(length);
+        detail::JointChain chain;
+        chain.mdps = world.mdps;
+        chain.policies = pi;
+        chain.w = w.get();
+        chain.width = 2;
+        chain.horizon = length;
+        chain.lengths[0] = chain.lengths[1] = length;
+        chain.floor = 1e-12;
+        for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+          Rng a(seed), b(seed);
+          ASSERT_EQ(detail::DrawAgentStart(chain, agent, part, mask, a), Status::kOk);
+          const std::vector<Step> expected = ReferenceStartDraw(world.mdps[agent], pi[agent], part, mask, agent, 1e-12, b);
+          ASSERT_EQ(expected.size(), length);
+          bool same = true;
+          for (std::size_t t = 0; t < length; ++t) {
+            same = same && chain.X(agent, t).state == expected[t].state && chain.X(agent, t).action == expected[t].action;
+          }
+          ++draws;
+          differing_draws += same ? 0 : 1;
+          EXPECT_EQ(a.NextU32(), b.NextU32()) << "the two draws used different amounts of randomness";
+        }
+      }
+    }
+  }
+  std::printf("%d chain starts, %d differing from the full filter's\n", draws, differing_draws);
+  EXPECT_EQ(draws, 2 * 6 * 2 * 20);
+  EXPECT_EQ(differing_draws, 0);
+}
+
 TEST(MultiAgentEStep, StartsWhereAFailedInteractionMoveLeftAnAgentInPlace) {
   // Moves that always succeed: only an interaction's failed move (completion 0.5) leaves an
   // agent where it was, so a chain started from each agent's own MDP alone could not explain

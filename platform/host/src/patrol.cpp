@@ -45,7 +45,8 @@ Status LearnByHiddenDataEm(const PatrolRunOptions& options, const InteractionMod
                          : options.method == PatrolMethod::kHdemBlocked3  ? JointSampler::kMultiStepBlocked
                                                                           : JointSampler::kBlocked;
   solver.gibbs.seed = PatrolStreamSeed(options.seed, kPatrolStreamLearner);
-  solver.max_iterations = options.method == PatrolMethod::kHdemBlocked3 ? 3 : 7;
+  solver.max_iterations = options.method == PatrolMethod::kHdemBlocked3 ? kPatrolHiddenDataEmMultiStepIterations
+                                                                         : kPatrolHiddenDataEmIterations;
   solver.m_step.l2 = options.l2;
   if (learn_equilibrium) {
     solver.equilibria = equilibria;

@@ -73,17 +73,27 @@ struct DemonstrationStatistics {
   int trajectories = 0;
   int used_steps = 0;                  ///< steps that contributed to feature_counts
 
-  [[nodiscard]] static constexpr std::size_t Bytes(const MdpSizes& z, int max_horizon) {
+  /// kStartOnly leaves `entry` empty: enough for the stationary MaxEnt program, which matches
+  /// from `start` alone, and max_horizon x S doubles smaller (what a microcontroller's learner
+  /// saves; the finite-horizon program and ComputeDemonstrationStatistics need kEntries).
+  enum class Slices : std::uint8_t { kEntries, kStartOnly };
+
+  [[nodiscard]] static constexpr std::size_t Bytes(const MdpSizes& z, int max_horizon,
+                                                   Slices slices = Slices::kEntries) {
     return ArenaBytes<double>(static_cast<std::size_t>(z.features > 0 ? z.features : 1)) +
            ArenaBytes<double>(static_cast<std::size_t>(z.states)) +
            ArenaBytes<double>(static_cast<std::size_t>(max_horizon)) +
-           ArenaBytes<double>(static_cast<std::size_t>(max_horizon) * static_cast<std::size_t>(z.states));
+           (slices == Slices::kEntries
+                ? ArenaBytes<double>(static_cast<std::size_t>(max_horizon) * static_cast<std::size_t>(z.states))
+                : 0);
   }
-  [[nodiscard]] Status Create(Arena& arena, const MdpSizes& z, int max_horizon) {
+  [[nodiscard]] Status Create(Arena& arena, const MdpSizes& z, int max_horizon, Slices slices = Slices::kEntries) {
     feature_counts = arena.Allocate<double>(static_cast<std::size_t>(z.features));
     start = arena.Allocate<double>(static_cast<std::size_t>(z.states));
     step_weights = arena.Allocate<double>(static_cast<std::size_t>(max_horizon));
-    entry = arena.Allocate<double>(static_cast<std::size_t>(max_horizon) * static_cast<std::size_t>(z.states));
+    entry = slices == Slices::kEntries
+                ? arena.Allocate<double>(static_cast<std::size_t>(max_horizon) * static_cast<std::size_t>(z.states))
+                : std::span<double>{};
     return arena.failed() ? Status::kCapacityExceeded : Status::kOk;
   }
   /// The first `horizon` step weights.

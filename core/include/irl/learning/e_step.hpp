@@ -216,7 +216,7 @@ inline void AddMarginal(const MdpView& mdp, EStepOutput& out, std::size_t to_go,
   if (t == 0) {
     const std::size_t s = row / static_cast<std::size_t>(mdp.num_actions());
     stats.start[s] += weight;
-    stats.entry[(horizon - to_go) * stats.start.size() + s] += weight;
+    if (!stats.entry.empty()) stats.entry[(horizon - to_go) * stats.start.size() + s] += weight;
   }
   if (!out.step_marginals.empty()) {
     out.step_marginals[PolicySlice(horizon, to_go, t) * mdp.sizes.rows() + row] += weight;

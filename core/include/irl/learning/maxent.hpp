@@ -142,7 +142,10 @@ struct MaxEntWorkspace {
       stats.horizon < 1) {
     return Status::kInvalidArgument;
   }
-  if (stats.horizon > w.max_horizon) return Status::kCapacityExceeded;
+  if (stats.horizon > w.max_horizon ||
+      stats.entry.size() < static_cast<std::size_t>(stats.horizon) * stats.start.size()) {
+    return Status::kCapacityExceeded;  // a horizon beyond the workspace, or start-only statistics
+  }
   IRL_RETURN_IF_ERROR(ComputeReward(mdp, weights, w.reward));
   const std::span<double> policy =
       w.policy.first(mdp.sizes.rows() * static_cast<std::size_t>(stats.horizon));

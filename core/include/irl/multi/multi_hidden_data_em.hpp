@@ -153,6 +153,18 @@ struct MultiHiddenDataEmCapacity {
   std::int32_t interaction_length = 0;
 };
 
+/// Steps per segment of the chain start's checkpointed forward pass: ceil(sqrt(horizon)).
+[[nodiscard]] constexpr std::size_t StartSegment(std::size_t horizon) {
+  std::size_t k = 1;
+  while (k * k < horizon) ++k;
+  return k;
+}
+/// Checkpointed messages of that pass: one per segment.
+[[nodiscard]] constexpr std::size_t StartCheckpoints(std::size_t horizon) {
+  const std::size_t k = StartSegment(horizon);
+  return (horizon + k - 1) / k;
+}
+
 struct MultiHiddenDataEmWorkspace {
   MaxEntWorkspace maxent[kMaxAgents]{};
   DemonstrationStatistics stats[kMaxAgents]{};
@@ -164,8 +176,14 @@ struct MultiHiddenDataEmWorkspace {
   std::span<double> log_weights{};     ///< block_candidates
   std::span<double> weights{};         ///< block_candidates (scratch of the draws)
   std::span<std::uint32_t> thresholds{};  ///< block_candidates
-  std::span<double> alpha{};           ///< block_length-or-H * S * A (FFBS)
+  /// The chain start's forward messages over states (DrawAgentStart): StartCheckpoints(H)
+  /// checkpoints and a segment of StartSegment(H) steps, (2 sqrt(H)) S doubles instead of H S A.
+  std::span<double> alpha{};
+  std::span<double> alpha_totals{};    ///< H: each step's normaliser of the state-action weights
   std::span<Step> proposal{};          ///< H: an agent's part before a whole-part proposal
+  /// N * S: agent i's candidate states for a hidden step, in order, from [i * S]; and how many
+  std::span<std::int32_t> candidate_states{};
+  std::size_t candidate_counts[kMaxAgents]{};
   std::span<std::int32_t> hidden_nodes{};  ///< 2 N H (kEnumeration)
   std::span<Status> task_status{};     ///< N
   std::span<double> posterior{};       ///< E: Pr(e | Y) at the last E-step (the equilibrium learned)
@@ -174,13 +192,16 @@ struct MultiHiddenDataEmWorkspace {
   JointPathWorkspace paths{};  ///< kAgentPaths, when capacity.interaction_length > 0
   MultiHiddenDataEmCapacity capacity{};
 
+  /// The M-step is the stationary program, which matches from each agent's first states alone.
+  static constexpr DemonstrationStatistics::Slices kStatisticsSlices = DemonstrationStatistics::Slices::kStartOnly;
+
   [[nodiscard]] static constexpr std::size_t Bytes(std::span<const MdpSizes> sizes, const MultiHiddenDataEmCapacity& c) {
     std::size_t total = 0;
     std::size_t features = 0;
     const auto n = static_cast<std::size_t>(c.agents);
     const auto h = static_cast<std::size_t>(c.horizon);
     for (const MdpSizes& z : sizes) {
-      total += MaxEntWorkspace::Bytes(z, c.horizon) + DemonstrationStatistics::Bytes(z, c.horizon);
+      total += MaxEntWorkspace::Bytes(z, 1) + DemonstrationStatistics::Bytes(z, c.horizon, kStatisticsSlices);
       features += static_cast<std::size_t>(z.features);
     }
     const std::size_t rows = sizes.empty() ? 1 : sizes[0].rows();
@@ -188,8 +209,12 @@ struct MultiHiddenDataEmWorkspace {
     const std::size_t j = c.joint_trajectories > 0 ? c.joint_trajectories : 1;
     return total + ArenaBytes<double>(features > 0 ? features : 1) + ArenaBytes<Step>(j * n * h) +
            ArenaBytes<double>(j * n * h) + ArenaBytes<std::int32_t>(j * n * h) + ArenaBytes<JointState>(j * (h + 1)) +
-           2 * ArenaBytes<double>(candidates) + ArenaBytes<std::uint32_t>(candidates) + ArenaBytes<double>(h * rows) +
+           2 * ArenaBytes<double>(candidates) + ArenaBytes<std::uint32_t>(candidates) +
+           ArenaBytes<double>((StartCheckpoints(h) + StartSegment(h)) *
+                              static_cast<std::size_t>(sizes.empty() ? 1 : sizes[0].states)) +
+           ArenaBytes<double>(h) +
            ArenaBytes<Step>(h) + ArenaBytes<std::int32_t>(2 * n * h) + ArenaBytes<Status>(n) +
+           ArenaBytes<std::int32_t>(n * static_cast<std::size_t>(sizes.empty() ? 1 : sizes[0].states)) +
            ArenaBytes<double>(static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1)) +
            ArenaBytes<double>(j * static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1)) +
            (c.joint_codes > 0 && !sizes.empty()
@@ -206,8 +231,8 @@ struct MultiHiddenDataEmWorkspace {
     std::size_t features = 0;
     for (std::size_t i = 0; i < sizes.size(); ++i) {
       if (sizes[i].states != sizes[0].states || sizes[i].actions != sizes[0].actions) return Status::kInvalidArgument;
-      IRL_RETURN_IF_ERROR(maxent[i].Create(arena, sizes[i], c.horizon));
-      IRL_RETURN_IF_ERROR(stats[i].Create(arena, sizes[i], c.horizon));
+      IRL_RETURN_IF_ERROR(maxent[i].Create(arena, sizes[i], 1));  // the stationary M-step: one S x A policy
+      IRL_RETURN_IF_ERROR(stats[i].Create(arena, sizes[i], c.horizon, kStatisticsSlices));
       features += static_cast<std::size_t>(sizes[i].features);
     }
     const auto n = static_cast<std::size_t>(c.agents);
@@ -223,8 +248,10 @@ struct MultiHiddenDataEmWorkspace {
     log_weights = arena.Allocate<double>(candidates);
     weights = arena.Allocate<double>(candidates);
     thresholds = arena.Allocate<std::uint32_t>(candidates);
-    alpha = arena.Allocate<double>(h * rows);
+    alpha = arena.Allocate<double>((StartCheckpoints(h) + StartSegment(h)) * static_cast<std::size_t>(sizes[0].states));
+    alpha_totals = arena.Allocate<double>(h);
     proposal = arena.Allocate<Step>(h);
+    candidate_states = arena.Allocate<std::int32_t>(n * static_cast<std::size_t>(sizes[0].states));
     hidden_nodes = arena.Allocate<std::int32_t>(2 * n * h);
     task_status = arena.Allocate<Status>(n);
     posterior = arena.Allocate<double>(static_cast<std::size_t>(c.equilibria > 0 ? c.equilibria : 1));
@@ -354,6 +381,9 @@ struct JointChain {
       Step_(x, t, hidden_first, factors, steps);
       for (std::size_t i = 0; i < width; ++i) {
         if (t >= lengths[i]) continue;
+        // The cached factors are finite (a chain holds a completion of positive probability),
+        // so one impossible step makes the candidate impossible whatever follows.
+        if (!commit && factors[i] == -kInfinity) return -kInfinity;
         delta += factors[i] - Factor(i, t);
         if (commit) {
           Factor(i, t) = factors[i];
@@ -396,22 +426,6 @@ inline bool Candidate(std::span<const std::uint8_t> candidates, std::size_t stat
   return candidates.empty() || candidates[i * states + static_cast<std::size_t>(s)] != 0;
 }
 
-/// How many states may complete a hidden step of agent i.
-inline std::size_t CandidateCount(std::span<const std::uint8_t> candidates, std::size_t states, std::size_t i) {
-  std::size_t n = 0;
-  for (std::size_t s = 0; s < states; ++s) n += Candidate(candidates, states, i, static_cast<std::int32_t>(s)) ? 1 : 0;
-  return n;
-}
-
-/// The k-th (from 0) state that may complete a hidden step of agent i; k < CandidateCount. O(S).
-inline std::int32_t NthCandidate(std::span<const std::uint8_t> candidates, std::size_t states, std::size_t i,
-                                 std::size_t k) {
-  for (std::size_t s = 0; s < states; ++s) {
-    if (Candidate(candidates, states, i, static_cast<std::int32_t>(s)) && k-- == 0) return static_cast<std::int32_t>(s);
-  }
-  return kHidden;
-}
-
 /// Draws an index from log weights (the first n of w.log_weights) with the integer sampler.
 [[nodiscard]] inline Status DrawLogWeighted(MultiHiddenDataEmWorkspace& w, std::size_t n, Rng& rng, std::size_t* index) {
   IRL_RETURN_IF_ERROR(QuantiseLogWeights(w.log_weights.first(n), w.weights.first(n), w.thresholds.first(n)));
@@ -427,7 +441,8 @@ inline constexpr int kStartAttempts = 50;
 
 /// A posterior draw of agent i's part under its own policy alone (interactions left out, but a
 /// move allowed to fail with a small weight, as one may during an interaction), by forward
-/// filtering and backward sampling, into the chain: the chain's start.
+/// filtering and backward sampling, into the chain: the chain's start. The filter keeps
+/// O(sqrt(H) S) messages and computes the forward pass twice (see below).
 [[nodiscard]] inline Status DrawAgentStart(const JointChain& c, std::size_t i, std::span<const Step> part,
                                            std::span<const std::uint8_t> candidates, Rng& rng) {
   MultiHiddenDataEmWorkspace& w = *c.w;
@@ -444,51 +459,83 @@ inline constexpr int kStartAttempts = 50;
     if (!mdp.IsApplicable(s, a)) return false;
     return !(t + 1 < length && mdp.IsTerminal(s));
   };
-  for (std::size_t t = 0; t < length; ++t) {
-    const std::span<double> alpha = w.alpha.subspan(t * rows, rows);
-    const std::span<double> message = w.weights.first(states);
+  // The forward pass computes, per step t, the message over states m_t (S) and the normaliser
+  // z_t of the state-action weights m_t(s) (pi(a | s) + floor) over the allowed pairs; a weight
+  // alpha_t(s, a) = m_t(s) (pi(a | s) + floor) / z_t is recomputed from them when needed. It
+  // keeps the message of every k-th step (k = StartSegment) and the backward pass recomputes a
+  // segment's messages from its checkpoint, the same operations in the same order, so the draw
+  // is the one that storing every alpha_t would give, in (2 sqrt(H)) S doubles.
+  const std::size_t segment = StartSegment(static_cast<std::size_t>(w.capacity.horizon));
+  const std::span<double> checkpoints = w.alpha.first(StartCheckpoints(static_cast<std::size_t>(w.capacity.horizon)) * states);
+  const std::span<double> messages = w.alpha.subspan(checkpoints.size(), segment * states);
+  auto message_at = [&](std::size_t t) { return messages.subspan((t % segment) * states, states); };
+  auto alpha = [&](std::size_t t, std::size_t r) {
+    const auto s = static_cast<std::int32_t>(r / actions);
+    const auto a = static_cast<std::int32_t>(r % actions);
+    const double v = allowed(t, s, a) ? message_at(t)[static_cast<std::size_t>(s)] * (pi[r] + c.floor) : 0.0;
+    return v / w.alpha_totals[t];
+  };
+  // m_t from m_{t-1} (in the segment buffer) or from the start; then z_t.
+  auto forward = [&](std::size_t t) {
+    const std::span<double> message = message_at(t);
     if (t == 0) {
       for (std::size_t s = 0; s < states; ++s) message[s] = part[0].state_observed() ? 1.0 : mdp.initial[s];
     } else {
       for (double& m : message) m = 0.0;
-      const std::span<const double> before = w.alpha.subspan((t - 1) * rows, rows);
       for (std::size_t r = 0; r < rows; ++r) {
-        if (before[r] == 0.0) continue;
+        const double before = alpha(t - 1, r);
+        if (before == 0.0) continue;
         const auto s = static_cast<std::int32_t>(r / actions);
         const auto a = static_cast<std::int32_t>(r % actions);
         for (int k = 0; k < mdp.SuccessorCount(s, a); ++k) {
-          message[static_cast<std::size_t>(mdp.Next(s, a, k))] += before[r] * mdp.Probability(s, a, k);
+          message[static_cast<std::size_t>(mdp.Next(s, a, k))] += before * mdp.Probability(s, a, k);
         }
         // A move during an interaction may fail and leave the agent where it is; the start
         // allows that with a small weight, so that it is taken only where the observations
         // need it.
-        message[static_cast<std::size_t>(s)] += before[r] * kStayWeight;
+        message[static_cast<std::size_t>(s)] += before * kStayWeight;
       }
     }
     double total = 0.0;
     for (std::size_t r = 0; r < rows; ++r) {
       const auto s = static_cast<std::int32_t>(r / actions);
       const auto a = static_cast<std::int32_t>(r % actions);
-      alpha[r] = allowed(t, s, a) ? message[static_cast<std::size_t>(s)] * (pi[r] + c.floor) : 0.0;
-      total += alpha[r];
+      total += allowed(t, s, a) ? message[static_cast<std::size_t>(s)] * (pi[r] + c.floor) : 0.0;
     }
-    if (!(total > 0.0)) return Status::kNumericalFailure;  // the observations are impossible under T
-    for (double& v : alpha) v /= total;
+    w.alpha_totals[t] = total;
+    return total > 0.0;
+  };
+  if (length == 0) return Status::kOk;
+  for (std::size_t t = 0; t < length; ++t) {
+    if (!forward(t)) return Status::kNumericalFailure;  // the observations are impossible under T
+    if (t % segment == 0) {
+      const std::span<const double> m = message_at(t);
+      for (std::size_t s = 0; s < states; ++s) checkpoints[(t / segment) * states + s] = m[s];
+    }
   }
-  for (std::size_t t = length; t-- > 0;) {
-    const std::span<const double> alpha = w.alpha.subspan(t * rows, rows);
-    for (std::size_t r = 0; r < rows; ++r) {
-      double v = alpha[r];
-      if (v != 0.0 && t + 1 < length) {
-        const auto s = static_cast<std::int32_t>(r / actions);
-        const std::int32_t next = c.X(i, t + 1).state;
-        v *= mdp.Transition(s, static_cast<std::int32_t>(r % actions), next) + (next == s ? kStayWeight : 0.0);
-      }
-      w.weights[r] = v;
+  const std::size_t last_segment = (length - 1) / segment;
+  for (std::size_t g = last_segment + 1; g-- > 0;) {
+    const std::size_t first = g * segment;
+    const std::size_t end = first + segment < length ? first + segment : length;
+    if (g != last_segment) {  // the buffer holds the last segment's messages; recompute this one's
+      const std::span<double> m = message_at(first);
+      for (std::size_t s = 0; s < states; ++s) m[s] = checkpoints[g * states + s];
+      for (std::size_t t = first + 1; t < end; ++t) static_cast<void>(forward(t));
     }
-    IRL_RETURN_IF_ERROR(QuantiseWeights(w.weights.first(rows), w.thresholds.first(rows)));
-    const std::size_t r = SampleQuantised(w.thresholds.first(rows), rng);
-    c.X(i, t) = Step{static_cast<std::int32_t>(r / actions), static_cast<std::int32_t>(r % actions)};
+    for (std::size_t t = end; t-- > first;) {
+      for (std::size_t r = 0; r < rows; ++r) {
+        double v = alpha(t, r);
+        if (v != 0.0 && t + 1 < length) {
+          const auto s = static_cast<std::int32_t>(r / actions);
+          const std::int32_t next = c.X(i, t + 1).state;
+          v *= mdp.Transition(s, static_cast<std::int32_t>(r % actions), next) + (next == s ? kStayWeight : 0.0);
+        }
+        w.weights[r] = v;
+      }
+      IRL_RETURN_IF_ERROR(QuantiseWeights(w.weights.first(rows), w.thresholds.first(rows)));
+      const std::size_t r = SampleQuantised(w.thresholds.first(rows), rng);
+      c.X(i, t) = Step{static_cast<std::int32_t>(r / actions), static_cast<std::int32_t>(r % actions)};
+    }
   }
   return Status::kOk;
 }
@@ -549,7 +596,7 @@ inline double StartLogWeight(const JointChain& c, std::size_t i, std::span<const
 [[nodiscard]] inline Status DrawBlock(const JointChain& c, std::span<const std::size_t> agents,
                                       std::span<const std::size_t> steps, bool states_too, bool actions_too,
                                       std::span<const std::span<const Step>> parts, std::span<const std::uint8_t> hidden_first,
-                                      std::span<const std::uint8_t> candidates, Rng& rng) {
+                                      Rng& rng) {
   MultiHiddenDataEmWorkspace& w = *c.w;
   const auto states = static_cast<std::size_t>(c.mdps[0].num_states());
   const auto actions = static_cast<std::size_t>(c.mdps[0].num_actions());
@@ -567,7 +614,7 @@ inline double StartLogWeight(const JointChain& c, std::size_t i, std::span<const
     first = t < first ? t : first;
     last = t > last ? t : last;
     if (states_too && !y.state_observed()) {
-      const std::size_t choices = CandidateCount(candidates, states, i);
+      const std::size_t choices = w.candidate_counts[i];
       if (choices == 0) return Status::kNumericalFailure;
       if (total > w.log_weights.size() / choices) return Status::kCapacityExceeded;
       radix[vars] = choices;
@@ -601,15 +648,39 @@ inline double StartLogWeight(const JointChain& c, std::size_t i, std::span<const
       const std::size_t b = owner[v];
       Step& x = c.X(agents[b], steps[b]);
       if (is_state[v]) {
-        x.state = NthCandidate(candidates, states, agents[b], value);
+        x.state = w.candidate_states[agents[b] * states + value];
       } else {
         x.action = static_cast<std::int32_t>(value);
       }
     }
     return ok;
   };
+  // A candidate state the agent cannot enter from its previous step (not a successor of that
+  // step's state-action, nor the state itself, which a failed move during an interaction keeps)
+  // makes that step's factor 0 whatever the interaction status: its weight is 0 without a replay.
+  bool step_before_fixed[2 * kMaxAgents];
+  for (std::size_t v = 0; v < vars; ++v) {
+    const std::size_t b = owner[v];
+    bool fixed = is_state[v] && steps[b] > 0;
+    for (std::size_t o = 0; o < agents.size() && fixed; ++o) {
+      fixed = !(agents[o] == agents[b] && steps[o] + 1 == steps[b]);
+    }
+    step_before_fixed[v] = fixed;
+  }
+  auto reachable = [&]() {
+    for (std::size_t v = 0; v < vars; ++v) {
+      if (!step_before_fixed[v]) continue;
+      const std::size_t b = owner[v];
+      const std::size_t i = agents[b];
+      const Step before = c.X(i, steps[b] - 1);
+      const std::int32_t s = c.X(i, steps[b]).state;
+      if (s != before.state && !(c.mdps[i].Transition(before.state, before.action, s) > 0.0)) return false;
+    }
+    return true;
+  };
   for (std::size_t m = 0; m < total; ++m) {
-    w.log_weights[m] = set_candidate(m) ? c.Replay(from, at_least, hidden_first, false) : -kInfinity;
+    w.log_weights[m] =
+        set_candidate(m) && reachable() ? c.Replay(from, at_least, hidden_first, false) : -kInfinity;
   }
   std::size_t chosen = 0;
   const Status drawn = DrawLogWeighted(w, total, rng, &chosen);
@@ -713,7 +784,15 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
   const std::span<const std::span<const Step>> part_view(parts, n);
   const std::span<const std::uint8_t> first_view(hidden_first, n);
   std::size_t state_choices[kMaxAgents];  // candidate states of each agent's hidden steps
-  for (std::size_t i = 0; i < n; ++i) state_choices[i] = CandidateCount(options.hidden_candidates, states, i);
+  for (std::size_t i = 0; i < n; ++i) {
+    state_choices[i] = 0;
+    for (std::size_t s = 0; s < states; ++s) {
+      if (Candidate(options.hidden_candidates, states, i, static_cast<std::int32_t>(s))) {
+        w.candidate_states[i * states + state_choices[i]++] = static_cast<std::int32_t>(s);
+      }
+    }
+    w.candidate_counts[i] = state_choices[i];
+  }
   auto add_log = [](double x, double y) {
     if (x == -kInfinity) return y;
     if (y == -kInfinity) return x;
@@ -852,7 +931,7 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
             const std::size_t t = cell % static_cast<std::size_t>(w.capacity.horizon);
             Step& x = c.X(i, t);
             if (code % 2 == 0) {
-              x.state = NthCandidate(options.hidden_candidates, states, i, static_cast<std::size_t>(m % state_choices[i]));
+              x.state = w.candidate_states[i * states + static_cast<std::size_t>(m % state_choices[i])];
               m /= state_choices[i];
             } else {
               const auto actions = static_cast<std::uint64_t>(mdps[i].num_actions());
@@ -946,7 +1025,7 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
               steps[i] = t;
             }
             IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, n), std::span<const std::size_t>(steps, n),
-                                          true, true, part_view, first_view, options.hidden_candidates, rng));
+                                          true, true, part_view, first_view, rng));
             ++sum.draws;
             continue;
           }
@@ -963,15 +1042,15 @@ inline void AccumulateChain(const JointChain& c, std::span<const std::span<const
               if (count == 0) continue;
               IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, count),
                                             std::span<const std::size_t>(steps, count), true, true, part_view, first_view,
-                                            options.hidden_candidates, rng));
+                                            rng));
             } else if (g.sampler == JointSampler::kBlocked) {
               IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, 1), std::span<const std::size_t>(steps, 1),
-                                            true, true, part_view, first_view, options.hidden_candidates, rng));
+                                            true, true, part_view, first_view, rng));
             } else {
               IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, 1), std::span<const std::size_t>(steps, 1),
-                                            true, false, part_view, first_view, options.hidden_candidates, rng));
+                                            true, false, part_view, first_view, rng));
               IRL_RETURN_IF_ERROR(DrawBlock(c, std::span<const std::size_t>(agents, 1), std::span<const std::size_t>(steps, 1),
-                                            false, true, part_view, first_view, options.hidden_candidates, rng));
+                                            false, true, part_view, first_view, rng));
             }
             ++sum.draws;
           }

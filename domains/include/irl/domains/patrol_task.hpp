@@ -676,6 +676,17 @@ inline constexpr std::uint64_t kPatrolStreamLearner = 3;
   return x;
 }
 
+/// Multi-agent Hidden Data EM as the observer runs it (section 7.2): at most this many EM
+/// iterations (3 with three-step blocks), and the M-step's Gaussian prior of this precision
+/// (MaxEntOptions::l2). 0.03, not the library's 3: the observer has one 90-step trajectory per
+/// patroller, and the prior of 3 shrinks the weights until the predicted patrollers walk the
+/// vertical hallway only. Chosen from hdem-gibbs on seeds 1-20 at observability 0.5 after 180 s
+/// (goal reached 1, 7, 12, 8, 6 of 20 for 3, 0.3, 0.03, 0.003, 0) and checked on seeds 21-40
+/// (6 of 20 for 0.03, 2 for 3). `irl patrol` and the firmware program share them.
+inline constexpr int kPatrolHiddenDataEmIterations = 7;
+inline constexpr int kPatrolHiddenDataEmMultiStepIterations = 3;
+inline constexpr double kPatrolHiddenDataEmL2 = 0.03;
+
 /// When the observer leaves its start, given a plan (see the file comment).
 enum class PatrolStartRule : std::uint8_t {
   kEarliestPositive,  ///< the earliest step at which leaving has a positive value

@@ -76,13 +76,9 @@ struct PatrolRunOptions {
   bool equilibrium_mixture = false;
   /// When the observer leaves its start (domains/patrol_task.hpp).
   PatrolStartRule start_rule = PatrolStartRule::kBestValue;
-  /// The Hidden Data EM methods: precision of the M-step's Gaussian prior (MaxEntOptions::l2).
-  /// 0.03, not the library's 3: on the patrol the observer has one 90-step trajectory per
-  /// patroller, and the prior of 3 shrinks the weights until the predicted patrollers walk the
-  /// vertical hallway only. Chosen from hdem-gibbs on seeds 1-20 at observability 0.5 after 180 s
-  /// (goal reached 1, 7, 12, 8, 6 of 20 for 3, 0.3, 0.03, 0.003, 0) and checked on seeds 21-40
-  /// (6 of 20 for 0.03, 2 for 3).
-  double l2 = 0.03;
+  /// The Hidden Data EM methods: precision of the M-step's Gaussian prior (MaxEntOptions::l2);
+  /// kPatrolHiddenDataEmL2 (domains/patrol_task.hpp) says why 0.03.
+  double l2 = kPatrolHiddenDataEmL2;
   /// When not empty, a PNG of the attempt is written here (docs/patrol.md: the picture).
   std::string picture;
   /// When not empty, what the observer saw during its observation is written here as a
