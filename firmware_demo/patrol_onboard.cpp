@@ -204,6 +204,9 @@ struct Report {
   std::uint64_t predict_ns = 0;
   std::uint64_t dynamics_ns = 0;
   std::uint64_t hdem_ns = 0;
+  /// Core cycles of the four parts (learning, prediction and planning, transition learning,
+  /// Hidden Data EM), where the target counts them (platform::HasCycleCounter).
+  std::uint64_t cycles[4]{};
   ObservedTransitionCounts transitions{};
   FeatureProbabilitySummary feature_solve{};
   ErrorModelSelection error_model{};
@@ -482,6 +485,14 @@ void PrintReport(const Report& r) {
   line.Append(", \"predict_and_plan_ns\": ").AppendUnsigned(r.predict_ns);
   line.Append(", \"dynamics_ns\": ").AppendUnsigned(r.dynamics_ns);
   line.Append(", \"hidden_data_em_ns\": ").AppendUnsigned(r.hdem_ns);
+  line.Append(", \"cycle_counter\": ");
+  if (platform::HasCycleCounter()) {
+    line.Append("{\"learn\": ").AppendUnsigned(r.cycles[0]).Append(", \"predict_and_plan\": ").AppendUnsigned(r.cycles[1]);
+    line.Append(", \"dynamics\": ").AppendUnsigned(r.cycles[2]).Append(", \"hidden_data_em\": ").AppendUnsigned(r.cycles[3]);
+    line.Append('}');
+  } else {
+    line.Append("null");
+  }
 #if defined(IRL_FIRMWARE_PAINT_STACK)
   line.Append(", \"stack_bytes\": ").AppendUnsigned(StackHighWater());
 #endif
@@ -499,21 +510,28 @@ bool Run(Report& r) {
   IRL_FIRMWARE_STEP(r, "observer memory",
                     g_observer.Create(g_observer_memory.arena(), kSizes, kAgents, kMap, kHorizon));
   if (!LoadObservations(r)) return false;
-  const std::uint64_t t0 = platform::NowNanoseconds();
+  // Each part timed by the clock and, where there is one, the cycle counter.
+  std::uint64_t ns = platform::NowNanoseconds();
+  std::uint64_t cycles = platform::NowCycles();
+  auto lap = [&](std::uint64_t& ns_out, std::size_t part) {
+    const std::uint64_t ns_now = platform::NowNanoseconds();
+    const std::uint64_t cycles_now = platform::NowCycles();
+    ns_out = ns_now - ns;
+    r.cycles[part] = cycles_now - cycles;
+    ns = ns_now;
+    cycles = cycles_now;
+  };
   const bool learned = Learn(model, mdps, r);
-  const std::uint64_t t1 = platform::NowNanoseconds();
-  r.learn_ns = t1 - t0;
+  lap(r.learn_ns, 0);
   if (!learned) return false;
   const bool planned = PredictAndPlan(model, mdps, r);
-  const std::uint64_t t2 = platform::NowNanoseconds();
-  r.predict_ns = t2 - t1;
+  lap(r.predict_ns, 1);
   if (!planned) return false;
   const bool dynamics = LearnDynamics(r);
-  const std::uint64_t t3 = platform::NowNanoseconds();
-  r.dynamics_ns = t3 - t2;
+  lap(r.dynamics_ns, 2);
   if (!dynamics) return false;
   const bool relearned = LearnByHiddenDataEm(model, mdps, r);
-  r.hdem_ns = platform::NowNanoseconds() - t3;
+  lap(r.hdem_ns, 3);
   return relearned;
 }
 

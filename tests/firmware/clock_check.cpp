@@ -1,10 +1,14 @@
 // Checks the Cortex-M7 monotonic clock under QEMU: readings never go backwards, also across
 // SysTick periods, and 500 ms by the SysTick clock take about 500 ms of the host's real time
-// (SYS_ELAPSED), which catches a wrong core clock frequency or a lost SysTick interrupt.
+// (SYS_ELAPSED), which catches a wrong core clock frequency or a lost SysTick interrupt. Where
+// the core has a cycle counter (the DWT's CYCCNT; QEMU models none, so under QEMU this part
+// only reports it absent), the cycles of that 500 ms must be about 500 ms of the core clock,
+// and cycle readings must never go backwards.
 // Prints "clock: ok" and returns 0, or prints "clock: FAILED ..." and returns 1.
 #include <cstdint>
 
 #include "irl/core/text.hpp"
+#include "irl/platform/baremetal/mps2_an500.hpp"
 #include "irl/platform/baremetal/semihosting.hpp"
 #include "irl/platform/clock.hpp"
 #include "irl/platform/output.hpp"
@@ -63,8 +67,15 @@ int main() {
     return Fail("the host does not support SYS_ELAPSED and SYS_TICKFREQ");
   }
   const std::uint64_t start = irl::platform::NowNanoseconds();
+  const std::uint64_t cycles_start = irl::platform::NowCycles();
+  std::uint64_t cycles_previous = cycles_start;
+  std::uint64_t cycles_backwards = 0;
   while (irl::platform::NowNanoseconds() - start < kSpinNs) {
+    const std::uint64_t cycles = irl::platform::NowCycles();
+    if (cycles < cycles_previous) ++cycles_backwards;
+    cycles_previous = cycles;
   }
+  const std::uint64_t cycles_spent = irl::platform::NowCycles() - cycles_start;
   std::uint64_t host_end = 0;
   if (!semihosting::ElapsedTicks(&host_end)) return Fail("SYS_ELAPSED failed");
   const std::uint64_t host_ns = (host_end - host_start) * 1'000'000'000u / frequency;
@@ -75,6 +86,21 @@ int main() {
   Emit(compare);
   if (host_ns < kMinHostNs || host_ns > kMaxHostNs) {
     return Fail("the SysTick clock disagrees with the host's clock");
+  }
+  Line cycles;
+  if (!irl::platform::HasCycleCounter()) {
+    cycles.Append("clock: no cycle counter (NowCycles reads ").AppendUnsigned(cycles_spent).Append(')');
+    Emit(cycles);
+    if (cycles_spent != 0) return Fail("an absent cycle counter counted");
+  } else {
+    constexpr std::uint64_t kExpected = kSpinNs / 1'000'000 * (irl::platform::mps2_an500::kCoreClockHz / 1000);
+    cycles.Append("clock: ").AppendUnsigned(cycles_spent).Append(" cycles in those 500 ms (");
+    cycles.AppendUnsigned(kExpected).Append(" expected), ").AppendUnsigned(cycles_backwards).Append(" went backwards");
+    Emit(cycles);
+    if (cycles_backwards != 0) return Fail("the cycle counter went backwards");
+    if (cycles_spent < kExpected * 9 / 10 || cycles_spent > kExpected * 11 / 10) {
+      return Fail("the cycle counter disagrees with the SysTick clock");
+    }
   }
   Line ok;
   ok.Append("clock: ok");

@@ -24,6 +24,27 @@ constexpr std::uint64_t kNanosecondsPerTick = 1'000'000'000u / mps2_an500::kCore
 // SysTick periods since StartMonotonicClock(); written only by the SysTick handler.
 volatile std::uint64_t g_periods = 0;
 
+// The cycle counter: whether it runs, its wraps counted (in units of 2^32) and its value at
+// the last SysTick, both written only by the SysTick handler with interrupts off elsewhere.
+bool g_cycle_counter = false;
+volatile std::uint64_t g_cycle_wraps = 0;
+volatile std::uint32_t g_cycles_at_tick = 0;
+
+/// Powers the DWT, unlocks it and starts CYCCNT from 0; true if the counter is there and runs.
+bool StartCycleCounter() {
+  Register(cortex_m7::kDemcr) = Register(cortex_m7::kDemcr) | cortex_m7::kDemcrTraceEnable;
+  Register(cortex_m7::kDwtLar) = cortex_m7::kDwtUnlock;
+  if ((Register(cortex_m7::kDwtCtrl) & cortex_m7::kDwtCtrlNoCycleCounter) != 0) return false;
+  Register(cortex_m7::kDwtCyccnt) = 0;
+  Register(cortex_m7::kDwtCtrl) = Register(cortex_m7::kDwtCtrl) | cortex_m7::kDwtCtrlCycleCounterEnable;
+  if ((Register(cortex_m7::kDwtCtrl) & cortex_m7::kDwtCtrlCycleCounterEnable) == 0) return false;
+  // A counter that reads 0 after a few hundred instructions does not count (a model's
+  // read-as-zero register).
+  for (int spin = 0; spin < 100 && Register(cortex_m7::kDwtCyccnt) == 0; ++spin) {
+  }
+  return Register(cortex_m7::kDwtCyccnt) != 0;
+}
+
 std::uint64_t ReadClock(const void* /*context*/) { return NowNanoseconds(); }
 
 }  // namespace
@@ -40,15 +61,25 @@ void StartMonotonicClock() {
   // then start counting periods from a clean state.
   for (int spin = 0; spin < 1'000'000 && Register(cortex_m7::kSysTickCvr) == 0; ++spin) {
   }
+  g_cycle_counter = StartCycleCounter();
   const std::uint32_t primask = cortex_m7::DisableInterrupts();
   g_periods = 0;
+  g_cycle_wraps = 0;
+  g_cycles_at_tick = g_cycle_counter ? Register(cortex_m7::kDwtCyccnt) : 0;
   Register(cortex_m7::kIcsr) = cortex_m7::kIcsrPendStClear;
   Register(cortex_m7::kSysTickCsr) =
       cortex_m7::kSysTickProcessorClock | cortex_m7::kSysTickInterrupt | cortex_m7::kSysTickEnable;
   cortex_m7::RestoreInterrupts(primask);
 }
 
-extern "C" void IrlSysTickHandler() { g_periods = g_periods + 1; }
+extern "C" void IrlSysTickHandler() {
+  g_periods = g_periods + 1;
+  if (g_cycle_counter) {
+    const std::uint32_t now = Register(cortex_m7::kDwtCyccnt);
+    if (now < g_cycles_at_tick) g_cycle_wraps = g_cycle_wraps + 1;
+    g_cycles_at_tick = now;
+  }
+}
 
 }  // namespace detail
 
@@ -71,5 +102,18 @@ std::uint64_t NowNanoseconds() {
 }
 
 Clock MonotonicClock() { return Clock{&ReadClock, nullptr}; }
+
+bool HasCycleCounter() { return g_cycle_counter; }
+
+std::uint64_t NowCycles() {
+  if (!g_cycle_counter) return 0;
+  // As NowNanoseconds: a wrap since the last SysTick shows as a reading below the last one.
+  const std::uint32_t primask = cortex_m7::DisableInterrupts();
+  std::uint64_t wraps = g_cycle_wraps;
+  const std::uint32_t now = Register(cortex_m7::kDwtCyccnt);
+  if (now < g_cycles_at_tick) wraps += 1;
+  cortex_m7::RestoreInterrupts(primask);
+  return (wraps << 32) | now;
+}
 
 }  // namespace irl::platform

@@ -29,6 +29,16 @@ inline constexpr std::uint32_t kShcsrMemFaultEnable = 1u << 16;
 inline constexpr std::uint32_t kShcsrBusFaultEnable = 1u << 17;
 inline constexpr std::uint32_t kShcsrUsageFaultEnable = 1u << 18;
 inline constexpr std::uint32_t kCfsrMemManageValidAddress = 1u << 7;  ///< MMARVALID
+inline constexpr std::uintptr_t kDemcr = 0xE000'EDFC;  ///< Debug Exception and Monitor Control
+inline constexpr std::uint32_t kDemcrTraceEnable = 1u << 24;  ///< TRCENA: powers the DWT
+
+// Data Watchpoint and Trace unit: the cycle counter.
+inline constexpr std::uintptr_t kDwtCtrl = 0xE000'1000;    ///< Control
+inline constexpr std::uintptr_t kDwtCyccnt = 0xE000'1004;  ///< Cycle Count
+inline constexpr std::uintptr_t kDwtLar = 0xE000'1FB0;     ///< Lock Access (Cortex-M7)
+inline constexpr std::uint32_t kDwtUnlock = 0xC5AC'CE55;
+inline constexpr std::uint32_t kDwtCtrlCycleCounterEnable = 1u << 0;  ///< CYCCNTENA
+inline constexpr std::uint32_t kDwtCtrlNoCycleCounter = 1u << 25;     ///< NOCYCCNT
 inline constexpr std::uint32_t kCfsrBusFaultValidAddress = 1u << 15;  ///< BFARVALID
 
 // SysTick timer.

@@ -15,4 +15,8 @@ std::uint64_t ReadClock(const void* /*context*/) { return NowNanoseconds(); }
 
 Clock MonotonicClock() { return Clock{&ReadClock, nullptr}; }
 
+bool HasCycleCounter() { return false; }
+
+std::uint64_t NowCycles() { return 0; }
+
 }  // namespace irl::platform
