@@ -917,6 +917,26 @@ TEST_F(IrlProgram, JointLearningRefusesWhatDoesNotFit) {
                  "agent)");
 }
 
+TEST_F(IrlProgram, PatrolChargesANamedProcessorsFactorForTheLearner) {
+  const auto scale = [&](const std::string& args) {
+    return nlohmann::json::parse(Ok("patrol --seed 3 --observe 20 --quiet " + args))["cpu_scale"].get<double>();
+  };
+  // The factors of host::kPatrolCpuTargets: the mIRL* methods' and the Hidden Data EM methods'.
+  EXPECT_EQ(scale("--method known-policy --no-clock --cpu-scale cortex-m7"), 31.0);
+  EXPECT_EQ(scale("--method mhdem-int --no-clock --cpu-scale cortex-m7"), 14.0);
+  EXPECT_EQ(scale("--method known-policy --no-clock --cpu-scale host"), 1.0);
+  EXPECT_EQ(scale("--method known-policy --no-clock --cpu-scale 2.5"), 2.5);
+  // On the real clock the learning is charged that many times over.
+  const nlohmann::json charged =
+      nlohmann::json::parse(Ok("patrol --method mirl-star-int --seed 3 --observe 20 --quiet --cpu-scale cortex-a72"));
+  EXPECT_NEAR(charged["learning_mission_seconds"].get<double>(), 7.0 * charged["learning_seconds"].get<double>(),
+              7.0 * 0.0005 + 0.0005);
+  ExpectBadInput("patrol --cpu-scale cortex-m4",
+                 "irl: --cpu-scale cortex-m4: a positive factor or one of host, cortex-a72, cortex-m7");
+  ExpectBadInput("patrol --cpu-scale 0", "irl: --cpu-scale 0: a positive factor or one of host, cortex-a72, cortex-m7");
+  ExpectBadInput("patrol --cpu-scale 2x", "irl: --cpu-scale 2x: a positive factor or one of host, cortex-a72, cortex-m7");
+}
+
 TEST_F(IrlProgram, PatrolRunsOneAttemptAndPrintsItsSummary) {
   const nlohmann::json known =
       nlohmann::json::parse(Ok("patrol --map small --method known-policy --seed 3 --rollouts 64 --no-clock --quiet"));

@@ -1422,11 +1422,34 @@ host::PatrolRunResult Attempt(const host::PatrolRunOptions& run) {
 
 }  // namespace
 
-void RunPatrol(const PatrolCommandOptions& options) {
+void ParseCpuScale(const std::string& text, PatrolCommandOptions& options) {
+  for (const host::PatrolCpuTarget& t : host::kPatrolCpuTargets) {
+    if (t.name == text) {
+      options.cpu_target = text;
+      return;
+    }
+  }
+  double factor = 0.0;
+  std::size_t used = 0;
+  try {
+    factor = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty() || !(factor > 0.0) || !std::isfinite(factor)) {
+    throw BadInput("--cpu-scale " + text.substr(0, 40) + ": a positive factor or one of " +
+                   host::PatrolCpuTargetNames());
+  }
+  options.cpu_scale = factor;
+}
+
+void RunPatrol(const PatrolCommandOptions& given) {
+  PatrolCommandOptions options = given;
   const host::PatrolMethodEntry* method = host::FindPatrolMethod(options.method);
   if (method == nullptr) {
     throw BadInput("--method " + options.method.substr(0, 40) + ": the methods are " + host::PatrolMethodNames());
   }
+  if (!options.cpu_target.empty()) options.cpu_scale = host::PatrolCpuScale(options.cpu_target, method->method);
   if (options.l2_given && method->method < host::PatrolMethod::kHdemGibbs) {
     throw BadInput("--l2: " + options.method + " does not use it (only the Hidden Data EM methods)");
   }

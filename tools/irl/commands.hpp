@@ -127,6 +127,9 @@ struct PatrolCommandOptions {
   int horizon = 60;
   int rollouts = 1;
   double cpu_scale = 1.0;
+  /// --cpu-scale NAME: a robot processor of host::kPatrolCpuTargets, whose factor for the
+  /// method replaces cpu_scale.
+  std::string cpu_target;
   bool no_clock = false;
   bool equilibrium_mixture = false;
   std::string picture;  ///< --picture FILE.png
@@ -164,6 +167,9 @@ void RunExample(const ExampleOptions& options);
 
 /// `irl patrol`: {"goal_reached", "detected", "timed_out", "mission_seconds",
 /// "learning_seconds", "lba", "weights", ...} of one attempt (irl/host/patrol.hpp).
+/// Reads `--cpu-scale`: a positive factor into options.cpu_scale, or a target's name
+/// (host::kPatrolCpuTargets) into options.cpu_target; BadInput otherwise.
+void ParseCpuScale(const std::string& text, PatrolCommandOptions& options);
 void RunPatrol(const PatrolCommandOptions& options);
 
 }  // namespace irl::tools

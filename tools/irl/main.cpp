@@ -273,10 +273,12 @@ int Run(int argc, char** argv) {
       ->check(CLI::Range(1, 1000));
   patrol_cmd->add_option("--rollouts", patrol.rollouts, "joint projections averaged by the prediction (default 1)")
       ->check(CLI::Range(1, 100000));
-  patrol_cmd->add_option("--cpu-scale", patrol.cpu_scale,
-                         "mission seconds charged per second of the observer's computing (default 1; larger for a "
-                         "slower target)")
-      ->check(CLI::PositiveNumber);
+  std::string patrol_cpu_scale = "1";
+  patrol_cmd->add_option("--cpu-scale", patrol_cpu_scale,
+                         "mission seconds charged per second of the observer's computing: a factor (default 1; larger "
+                         "for a slower target) or a robot processor, cortex-m7 (600 MHz) or cortex-a72 (1.5 GHz), "
+                         "whose factor for the method comes from the firmware program's measurements "
+                         "(firmware_demo/README.md)");
   patrol_cmd->add_flag("--no-clock", patrol.no_clock,
                        "charge no mission time for computing, so that an attempt is the same on every machine");
   patrol_cmd->add_flag("--equilibrium-mixture", patrol.equilibrium_mixture,
@@ -366,6 +368,7 @@ int Run(int argc, char** argv) {
   if (patrol_cmd->parsed()) {
     patrol.seed = irl::tools::ParseSeed(patrol_seed);
     patrol.l2_given = patrol_cmd->count("--l2") > 0;
+    irl::tools::ParseCpuScale(patrol_cpu_scale, patrol);
     irl::tools::RunPatrol(patrol);
   }
   return 0;

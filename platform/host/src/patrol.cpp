@@ -172,6 +172,19 @@ const PatrolMethodEntry* FindPatrolMethod(std::string_view name) {
   return nullptr;
 }
 
+double PatrolCpuScale(std::string_view name, PatrolMethod method) {
+  for (const PatrolCpuTarget& t : kPatrolCpuTargets) {
+    if (t.name == name) return method >= PatrolMethod::kHdemGibbs ? t.hidden_data_em : t.mirl_star;
+  }
+  return 0.0;
+}
+
+std::string PatrolCpuTargetNames() {
+  std::string names;
+  for (const PatrolCpuTarget& t : kPatrolCpuTargets) names += (names.empty() ? "" : ", ") + std::string(t.name);
+  return names;
+}
+
 std::string PatrolMethodNames() {
   std::string names;
   for (const PatrolMethodEntry& e : kPatrolMethods) names += (names.empty() ? "" : ", ") + std::string(e.name);

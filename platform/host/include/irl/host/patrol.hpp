@@ -29,11 +29,38 @@ enum class PatrolMethod : std::uint8_t {
   kMhdemInt,       ///< multi-agent Hidden Data EM that also learns the equilibrium (blocked Gibbs)
 };
 
+/// A robot processor for `irl patrol --cpu-scale NAME`: how many times longer than this
+/// project's build machine (an AMD EPYC virtual machine) it takes to learn, from the firmware
+/// program's measurements (firmware_demo/README.md): the Cortex-M7 at 600 MHz from its
+/// instruction counts under QEMU at a cycle per instruction, the Cortex-A72 at 1.5 GHz an
+/// estimate from instruction counts. The factor depends on the learner: the host runs Hidden
+/// Data EM's soft value iterations at about half the instruction rate of mIRL*'s value
+/// iterations, while the estimates charge both alike.
+struct PatrolCpuTarget {
+  std::string_view name;
+  double mirl_star;        ///< the mIRL* methods (and those that learn nothing)
+  double hidden_data_em;   ///< the Hidden Data EM methods
+};
+
+inline constexpr PatrolCpuTarget kPatrolCpuTargets[] = {
+    {"host", 1.0, 1.0},
+    // mIRL*+Int: about 11 s (9 to 13) against 1.53 s; Hidden Data EM about 9.4 s (8.4 to 10.5) against 2.83 s.
+    {"cortex-a72", 7.0, 3.3},
+    // mIRL*+Int: 29.5e9 instructions, 49 s, against 1.53 s; Hidden Data EM 23.6e9, 39 s, against 2.83 s.
+    {"cortex-m7", 31.0, 14.0},
+};
+
 struct PatrolMethodEntry {
   std::string_view name;
   PatrolMethod method;
   std::string_view summary;
 };
+
+/// The factor of the target called `name` for `method`; 0 when there is no such target.
+[[nodiscard]] double PatrolCpuScale(std::string_view name, PatrolMethod method);
+
+/// "host, cortex-a72, cortex-m7".
+[[nodiscard]] std::string PatrolCpuTargetNames();
 
 inline constexpr PatrolMethodEntry kPatrolMethods[] = {
     {"known-policy", PatrolMethod::kKnownPolicy, "the patrollers' true policies and equilibrium (upper bound)"},
