@@ -2,7 +2,8 @@
 // SysTick periods, and 500 ms by the SysTick clock take about 500 ms of the host's real time
 // (SYS_ELAPSED), which catches a wrong core clock frequency or a lost SysTick interrupt. Where
 // the core has a cycle counter (the DWT's CYCCNT; QEMU models none, so under QEMU this part
-// only reports it absent), the cycles of that 500 ms must be about 500 ms of the core clock,
+// only checks that an absent one reads 0), the counter is preset a million cycles short of its
+// 32-bit wrap, so that the 500 ms cross it; their cycles must be about 500 ms of the core clock,
 // and cycle readings must never go backwards.
 // Prints "clock: ok" and returns 0, or prints "clock: FAILED ..." and returns 1.
 #include <cstdint>
@@ -66,6 +67,7 @@ int main() {
   if (frequency == 0 || !semihosting::ElapsedTicks(&host_start)) {
     return Fail("the host does not support SYS_ELAPSED and SYS_TICKFREQ");
   }
+  irl::platform::detail::PresetCycleCounter(0xFFFF'FFFFu - 1'000'000u);
   const std::uint64_t start = irl::platform::NowNanoseconds();
   const std::uint64_t cycles_start = irl::platform::NowCycles();
   std::uint64_t cycles_previous = cycles_start;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -377,6 +378,59 @@ TEST(MultiAgentEStep, TheSampledEquilibriumPosteriorIsTheExactOne) {
   std::printf("\n");
   EXPECT_LT(MaxDifference(exact, sampled), 0.05);
   EXPECT_GT(exact[static_cast<std::size_t>(std::max_element(exact.begin(), exact.end()) - exact.begin())], 0.3);
+}
+
+std::uint64_t Digest(const EStepResult& r) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](double x) {
+    std::uint64_t b = 0;
+    std::memcpy(&b, &x, sizeof b);
+    for (int k = 0; k < 8; ++k) {
+      h ^= (b >> (8 * k)) & 0xFF;
+      h *= 1099511628211ULL;
+    }
+  };
+  for (const double x : r.counts) mix(x);
+  for (const double x : r.start) mix(x);
+  mix(static_cast<double>(r.summary.draws));
+  return h;
+}
+
+std::vector<std::uint64_t> SamplerDigests() {
+  CorridorWorld world;
+  std::vector<std::uint64_t> out;
+  if (!world.ok) return out;
+  const auto policies = SoftExperts(world, 0.5);
+  auto set = std::make_unique<JointSet>();
+  const std::array<int, 3> hidden{2, 3, 4};
+  if (testing::SampleCorridor(world, kProfile, 6, 30, 5, hidden, *set) != Status::kOk) return out;
+  const std::vector<std::uint8_t> mask = HiddenStates(4, 10);
+  for (const JointSampler sampler : {JointSampler::kGibbs, JointSampler::kBlocked, JointSampler::kAgentsBlocked,
+                                     JointSampler::kMultiStepBlocked}) {
+    MultiHiddenDataEmOptions options;
+    options.e_step = JointEStep::kGibbs;
+    options.gibbs.sampler = sampler;
+    options.gibbs.burn_in = 5;
+    options.gibbs.samples = 20;
+    options.gibbs.seed = 3;
+    options.hidden_candidates = mask;
+    const EStepResult r = RunEStep(world, *set, policies, options);
+    if (r.status != Status::kOk) return {};
+    out.push_back(Digest(r));
+  }
+  return out;
+}
+
+TEST(MultiAgentEStep, EverySamplerDrawsWhatItDrewBeforeItsDrawsSkippedUnreachableCandidates) {
+  // Blocked draws give a candidate state the agent cannot enter from its previous step weight 0
+  // without replaying it, stop a replay at the first impossible step, and look the candidate
+  // states up; the chain's start keeps checkpointed messages. None of it may change a draw:
+  // these digests of each sampler's E-step (both agents' expected counts and start
+  // distributions, and the blocks drawn, bit for bit) were computed by the E-step as it was
+  // before those changes, which replayed every candidate and stored every forward weight.
+  const std::vector<std::uint64_t> before{0xf58d12b65891cf4fULL, 0x08a4ee183ab9ebf1ULL, 0x96b2afe5705240a9ULL,
+                                          0xea86d98ca179c144ULL};
+  EXPECT_EQ(SamplerDigests(), before);
 }
 
 /// The chain start's draw written plainly: every forward weight alpha_t(s, a) stored (H S A),

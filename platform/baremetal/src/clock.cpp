@@ -75,10 +75,22 @@ void StartMonotonicClock() {
 extern "C" void IrlSysTickHandler() {
   g_periods = g_periods + 1;
   if (g_cycle_counter) {
+    // Masked, so that an exception of higher priority reading NowCycles() never sees the wrap
+    // counted but the reading it was counted from not yet stored.
+    const std::uint32_t primask = cortex_m7::DisableInterrupts();
     const std::uint32_t now = Register(cortex_m7::kDwtCyccnt);
     if (now < g_cycles_at_tick) g_cycle_wraps = g_cycle_wraps + 1;
     g_cycles_at_tick = now;
+    cortex_m7::RestoreInterrupts(primask);
   }
+}
+
+void PresetCycleCounter(std::uint32_t value) {
+  if (!g_cycle_counter) return;
+  const std::uint32_t primask = cortex_m7::DisableInterrupts();
+  Register(cortex_m7::kDwtCyccnt) = value;
+  g_cycles_at_tick = value;
+  cortex_m7::RestoreInterrupts(primask);
 }
 
 }  // namespace detail

@@ -75,7 +75,8 @@ struct DemonstrationStatistics {
 
   /// kStartOnly leaves `entry` empty: enough for the stationary MaxEnt program, which matches
   /// from `start` alone, and max_horizon x S doubles smaller (what a microcontroller's learner
-  /// saves; the finite-horizon program and ComputeDemonstrationStatistics need kEntries).
+  /// saves; the finite-horizon program, ComputeDemonstrationStatistics and the single-agent
+  /// E-steps need kEntries, and refuse start-only statistics with kCapacityExceeded).
   enum class Slices : std::uint8_t { kEntries, kStartOnly };
 
   [[nodiscard]] static constexpr std::size_t Bytes(const MdpSizes& z, int max_horizon,

@@ -27,3 +27,12 @@ inline constexpr std::uintptr_t kDataBytes = 4u << 20;
 inline constexpr int kExternalInterrupts = 32;
 
 }  // namespace irl::platform::mps2_an500
+
+namespace irl::platform::detail {
+
+/// Sets the DWT's 32-bit cycle counter to `value` (nothing when the core has none), keeping
+/// NowCycles() consistent from then on: for tests that make the counter wrap within a short
+/// measurement. A NowCycles() reading before the call is not comparable with one after it.
+void PresetCycleCounter(std::uint32_t value);
+
+}  // namespace irl::platform::detail
