@@ -917,6 +917,25 @@ TEST_F(IrlProgram, JointLearningRefusesWhatDoesNotFit) {
                  "agent)");
 }
 
+TEST_F(IrlProgram, PatrolFixedTMethodsLearnAndPredictWithTheSuccessRateTheyAssume) {
+  const auto run = [&](const std::string& method) {
+    return nlohmann::json::parse(Ok("patrol --seed 3 --observe 40 --no-clock --quiet --method " + method));
+  };
+  const nlohmann::json known = run("mirl-star-int");  // the patrollers' own T, 92.5 %
+  const nlohmann::json low = run("fixed-t-70");
+  const nlohmann::json high = run("fixed-t-95");
+  // The same patrollers and the same view: only the observer's model differs ...
+  EXPECT_EQ(low["observed_steps"], known["observed_steps"]);
+  EXPECT_EQ(high["observed_steps"], known["observed_steps"]);
+  EXPECT_EQ(low["visible_cells"], known["visible_cells"]);
+  // ... and with it the weights that explain what was seen.
+  EXPECT_NE(low["weights"], known["weights"]);
+  EXPECT_NE(high["weights"], known["weights"]);
+  EXPECT_NE(low["weights"], high["weights"]);
+  ExpectBadInput("patrol --method fixed-t-80 --l2 1",
+                 "irl: --l2: fixed-t-80 does not use it (only the Hidden Data EM methods)");
+}
+
 TEST_F(IrlProgram, PatrolChargesANamedProcessorsFactorForTheLearner) {
   const auto scale = [&](const std::string& args) {
     return nlohmann::json::parse(Ok("patrol --seed 3 --observe 20 --quiet " + args))["cpu_scale"].get<double>();
@@ -982,8 +1001,9 @@ TEST_F(IrlProgram, PatrolRunsOneAttemptAndPrintsItsSummary) {
                  "irl: --picture: draws one attempt; not with --trials");
 
   ExpectBadInput("patrol --method foo", "irl: --method foo: the methods are known-policy, random, mirl-star, "
-                                        "mirl-star-ne, mirl-star-int, hdem-gibbs, hdem-blocked, hdem-ma-blocked, "
-                                        "hdem-blocked-3, mhdem-int");
+                                        "mirl-star-ne, mirl-star-int, fixed-t-70, fixed-t-80, fixed-t-90, "
+                                        "fixed-t-95, hdem-gibbs, hdem-blocked, hdem-ma-blocked, hdem-blocked-3, "
+                                        "mhdem-int");
   ExpectBadInput("patrol --start soon", "irl: --start soon: best or earliest");
   ExpectBadInput("patrol --method mirl-star --l2 1", "irl: --l2: mirl-star does not use it (only the Hidden Data EM methods)");
   ExpectBadInput("patrol --map large", "irl: --map large: the maps are: small");

@@ -172,6 +172,16 @@ const PatrolMethodEntry* FindPatrolMethod(std::string_view name) {
   return nullptr;
 }
 
+double PatrolAssumedSuccess(PatrolMethod method) {
+  switch (method) {
+    case PatrolMethod::kFixedT70: return 0.70;
+    case PatrolMethod::kFixedT80: return 0.80;
+    case PatrolMethod::kFixedT90: return 0.90;
+    case PatrolMethod::kFixedT95: return 0.95;
+    default: return PatrolOptions{}.success_probability;
+  }
+}
+
 double PatrolCpuScale(std::string_view name, PatrolMethod method) {
   for (const PatrolCpuTarget& t : kPatrolCpuTargets) {
     if (t.name == name) return method >= PatrolMethod::kHdemGibbs ? t.hidden_data_em : t.mirl_star;
@@ -236,6 +246,13 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   Check(BuildPatrolMdp(patrol, *mdp_storage), "building the patrol MDP");
   const MdpView mdp = mdp_storage->view();
   const std::vector<MdpView> mdps(kAgents, mdp);
+  // The observer's model of the patrollers: their MDP, or under a fixed-T method the same map
+  // with the success rate it assumes; it learns and predicts with it.
+  PatrolOptions assumed = patrol;
+  assumed.success_probability = PatrolAssumedSuccess(options.method);
+  auto model_storage = std::make_unique<PatrolMdp>();
+  Check(BuildPatrolMdp(assumed, *model_storage), "building the observer's model of the patrollers");
+  const std::vector<MdpView> model_mdps(kAgents, model_storage->view());
   const PatrolInteraction game;
   const InteractionModel model = game.model(kAgents);
 
@@ -297,7 +314,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
       return Status::kOk;
     }
     if (options.method >= PatrolMethod::kHdemGibbs) {
-      return LearnByHiddenDataEm(options, model, mdps, observed, visible, equilibria, equilibria_count, budget, pool,
+      return LearnByHiddenDataEm(options, model, model_mdps, observed, visible, equilibria, equilibria_count, budget, pool,
                                  learned, result);
     }
     MirlStarOptions solver;
@@ -325,7 +342,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
     auto workspace = std::make_unique<MirlStarWorkspace>();
     IRL_RETURN_IF_ERROR(workspace->Create(memory.arena(), sizes, capacity));
     MirlStarSummary summary;
-    const Status status = SolveMirlStar(model, mdps, observed, solver, *workspace, learned.weights, &summary);
+    const Status status = SolveMirlStar(model, model_mdps, observed, solver, *workspace, learned.weights, &summary);
     learned.interactions = solver.interaction != InteractionHandling::kIgnore;
     if (solver.interaction == InteractionHandling::kKnownEquilibrium) {
       for (std::int32_t i = 0; i < kAgents; ++i) learned.profile[static_cast<std::size_t>(i)] = kTrueProfile[i];
@@ -353,7 +370,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   Check(workspace.Create(observer_memory.arena(), mdp.sizes, kAgents, map, attempt.horizon, equilibria_count), "memory");
   HostTrajectories observed(kAgents, static_cast<std::size_t>(kAgents) * mission_steps);
   Rng observer_rng(PatrolStreamSeed(options.seed, kPatrolStreamObserver));
-  Check(RunPatrolAttempt(map, *views, model, mdps, mission, options.observability, attempt, learn, clock, observer_rng,
+  Check(RunPatrolAttempt(map, *views, model, model_mdps, mission, options.observability, attempt, learn, clock, observer_rng,
                          workspace, observed, result.outcome),
         "the attempt");
 

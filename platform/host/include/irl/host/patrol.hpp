@@ -22,6 +22,13 @@ enum class PatrolMethod : std::uint8_t {
   kMirlStar,     ///< mIRL*: interactions neither learned nor predicted
   kMirlStarNe,   ///< mIRL*+ne: the equilibrium played is given
   kMirlStarInt,  ///< mIRL*+Int: every pure equilibrium weighed, the most likely one predicted
+  /// mIRL*+Int with the patrollers' T not known but assumed: every move and turn succeeds with
+  /// 70, 80, 90 or 95 % (else the patroller stays), in learning and in prediction (the fixed-T
+  /// baselines of section 7.3); the patrollers' true rate is 92.5 %.
+  kFixedT70,
+  kFixedT80,
+  kFixedT90,
+  kFixedT95,
   kHdemGibbs,    ///< multi-agent Hidden Data EM (section 6.3, equilibrium known), Gibbs E-step
   kHdemBlocked,  ///< ... blocked Gibbs: one agent's state and action at a step
   kHdemMaBlocked,  ///< ... multi-agent blocked Gibbs: every agent's state and action at a step
@@ -56,6 +63,10 @@ struct PatrolMethodEntry {
   std::string_view summary;
 };
 
+/// The success probability the observer assumes for the patrollers' moves under `method`: the
+/// fixed-T methods' 0.7 to 0.95, else the true one (PatrolOptions::success_probability).
+[[nodiscard]] double PatrolAssumedSuccess(PatrolMethod method);
+
 /// The factor of the target called `name` for `method`; 0 when there is no such target.
 [[nodiscard]] double PatrolCpuScale(std::string_view name, PatrolMethod method);
 
@@ -69,6 +80,10 @@ inline constexpr PatrolMethodEntry kPatrolMethods[] = {
     {"mirl-star-ne", PatrolMethod::kMirlStarNe, "mIRL*+ne: the equilibrium played given, weights learned"},
     {"mirl-star-int", PatrolMethod::kMirlStarInt,
      "mIRL*+Int: every pure equilibrium weighed by omega; the one of the largest omega predicted"},
+    {"fixed-t-70", PatrolMethod::kFixedT70, "mIRL*+Int with every move assumed to succeed 70 % of the time"},
+    {"fixed-t-80", PatrolMethod::kFixedT80, "mIRL*+Int with every move assumed to succeed 80 % of the time"},
+    {"fixed-t-90", PatrolMethod::kFixedT90, "mIRL*+Int with every move assumed to succeed 90 % of the time"},
+    {"fixed-t-95", PatrolMethod::kFixedT95, "mIRL*+Int with every move assumed to succeed 95 % of the time"},
     {"hdem-gibbs", PatrolMethod::kHdemGibbs, "multi-agent Hidden Data EM, equilibrium given, Gibbs E-step (section 7.2)"},
     {"hdem-blocked", PatrolMethod::kHdemBlocked,
      "multi-agent Hidden Data EM, equilibrium given, blocked Gibbs: one agent's state and action at a step"},
