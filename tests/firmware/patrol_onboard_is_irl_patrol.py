@@ -8,7 +8,9 @@ workspaces, the model built in RAM and its two-thread pool, twice: with `--metho
 whose learned weights and omega must be the firmware's to the bit, with the same equilibrium and
 start step; and with `--method mhdem-int` (multi-agent Hidden Data EM, Blocked Gibbs, the
 equilibrium learned), whose weights and equilibrium posterior must be the firmware's second
-learner's to the bit, with the same equilibrium.
+learner's to the bit, with the same equilibrium; and with `--method mirl-star-t-int`, whose
+transition function, learned from the same observations at its first decision, must have the
+firmware's feature probabilities to the bit and its error model.
 
 usage: patrol_onboard_is_irl_patrol.py IRL PROGRAM
 """
@@ -36,6 +38,7 @@ def main():
 
     host = irl_patrol("mirl-star-int")
     em = irl_patrol("mhdem-int")
+    learned_t = irl_patrol("mirl-star-t-int")
     failures = []
 
     def same(what, a, b):
@@ -52,13 +55,19 @@ def main():
          firmware["hidden_data_em_weights_bits"])
     same("mhdem-int posterior (bits)", [bits(x) for x in em["omega"]], firmware["hidden_data_em_posterior_bits"])
     same("mhdem-int equilibrium", em["equilibrium"], firmware["hidden_data_em_equilibrium"])
+    same("mirl-star-t-int decisions (one: its T is learned from the firmware's log)", 1, learned_t["plans"])
+    same("mirl-star-t-int feature probabilities (bits)", [bits(x) for x in learned_t["feature_probabilities"]],
+         firmware["feature_probabilities_bits"])
+    same("mirl-star-t-int error model", learned_t["error_model"], firmware["transitions"]["error_model"])
     if failures:
         print("\n".join(failures))
         return 1
     print("the firmware's weights, omega, equilibrium %s and start step %d are irl patrol's mirl-star-int's;"
           % (firmware["equilibrium"], firmware["start_step"]))
-    print("its Hidden Data EM weights, posterior and equilibrium %s are irl patrol's mhdem-int's"
+    print("its Hidden Data EM weights, posterior and equilibrium %s are irl patrol's mhdem-int's;"
           % (firmware["hidden_data_em_equilibrium"],))
+    print("its transition function (error model %s) is irl patrol's mirl-star-t-int's"
+          % (firmware["transitions"]["error_model"],))
     return 0
 
 

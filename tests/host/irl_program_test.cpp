@@ -936,6 +936,28 @@ TEST_F(IrlProgram, PatrolFixedTMethodsLearnAndPredictWithTheSuccessRateTheyAssum
                  "irl: --l2: fixed-t-80 does not use it (only the Hidden Data EM methods)");
 }
 
+TEST_F(IrlProgram, PatrolLearnedTMethodLearnsTheTransitionFunctionFirst) {
+  const auto run = [&](const std::string& method) {
+    return nlohmann::json::parse(Ok("patrol --seed 3 --observe 40 --no-clock --quiet --method " + method));
+  };
+  const nlohmann::json known = run("mirl-star-int");
+  const nlohmann::json learned = run("mirl-star-t-int");
+  EXPECT_FALSE(known.contains("feature_probabilities"));
+  ASSERT_TRUE(learned.contains("feature_probabilities"));
+  ASSERT_EQ(learned["feature_probabilities"].size(), 4u);  // left wheel, right wheel, navigation, floor
+  for (const auto& p : learned["feature_probabilities"]) {
+    EXPECT_GE(p.get<double>(), 0.0);
+    EXPECT_LE(p.get<double>(), 1.0);
+  }
+  // No seen move failed in these 20 steps, so the learned T is that of moves that always
+  // succeed (the true one 92.5 %), Stop the error model (ties go to it), and the weights that
+  // explain the same observations under it are not those learned with the true T.
+  EXPECT_EQ(learned["feature_probabilities"], (std::vector<double>{1.0, 1.0, 1.0, 1.0}));
+  EXPECT_EQ(learned["error_model"], "stop");
+  EXPECT_EQ(learned["observed_steps"], known["observed_steps"]);
+  EXPECT_NE(learned["weights"], known["weights"]);
+}
+
 TEST_F(IrlProgram, PatrolChargesANamedProcessorsFactorForTheLearner) {
   const auto scale = [&](const std::string& args) {
     return nlohmann::json::parse(Ok("patrol --seed 3 --observe 20 --quiet " + args))["cpu_scale"].get<double>();
@@ -1002,8 +1024,8 @@ TEST_F(IrlProgram, PatrolRunsOneAttemptAndPrintsItsSummary) {
 
   ExpectBadInput("patrol --method foo", "irl: --method foo: the methods are known-policy, random, mirl-star, "
                                         "mirl-star-ne, mirl-star-int, fixed-t-70, fixed-t-80, fixed-t-90, "
-                                        "fixed-t-95, hdem-gibbs, hdem-blocked, hdem-ma-blocked, hdem-blocked-3, "
-                                        "mhdem-int");
+                                        "fixed-t-95, mirl-star-t-int, hdem-gibbs, hdem-blocked, hdem-ma-blocked, "
+                                        "hdem-blocked-3, mhdem-int");
   ExpectBadInput("patrol --start soon", "irl: --start soon: best or earliest");
   ExpectBadInput("patrol --method mirl-star --l2 1", "irl: --l2: mirl-star does not use it (only the Hidden Data EM methods)");
   ExpectBadInput("patrol --map large", "irl: --map large: the maps are: small");

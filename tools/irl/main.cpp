@@ -259,7 +259,7 @@ int Run(int argc, char** argv) {
                 "weights, ...");
   patrol_cmd->add_option("--map", patrol.map, "the map (small: 31 hallway cells, 124 patroller states)");
   patrol_cmd->add_option("--method", patrol.method, "known-policy, random, mirl-star, mirl-star-ne, mirl-star-int, "
-                                                    "fixed-t-70, fixed-t-80, fixed-t-90, fixed-t-95, hdem-gibbs, "
+                                                    "fixed-t-70, fixed-t-80, fixed-t-90, fixed-t-95, mirl-star-t-int, hdem-gibbs, "
                                                     "hdem-blocked, hdem-ma-blocked, hdem-blocked-3 or mhdem-int "
                                                     "(default mirl-star-int; docs/patrol.md)");
   patrol_cmd->add_option("--observe", patrol.observe, "seconds of observation before learning (default 180)")

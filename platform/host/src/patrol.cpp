@@ -1,12 +1,17 @@
 // One attempt of the patrol penetration task on the host: see irl/host/patrol.hpp.
 #include "irl/host/patrol.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "irl/dynamics/error_models.hpp"
+#include "irl/dynamics/exact_feature_solver.hpp"
+#include "irl/dynamics/transition_features.hpp"
 #include "irl/host/host_mdp.hpp"
 #include "irl/host/io.hpp"
 #include "irl/host/png.hpp"
@@ -26,6 +31,63 @@ constexpr std::int32_t kTrueProfile[kAgents] = {PatrolInteraction::kSidestep, Pa
 
 void Check(Status status, const char* what) {
   if (status != Status::kOk) throw std::runtime_error(std::string(what) + ": " + StatusMessage(status));
+}
+
+/// The patrollers' transition function learned from what the observer saw (chapter 5), into
+/// `out`: the seen transitions' success rates pooled by the differential-drive mapping's
+/// feature sets give the 4 features' probabilities by the exact program (none seen: 1), the
+/// unintended outcomes choose the error model; `base` gives the map's structure, features,
+/// start and discount. Both patrollers share the model, as the firmware program's does. `out`
+/// has `successors` outcomes per state-action: an error model that needs more (Nearby States
+/// and Uniform, on this map) gives way to the most likely one that fits.
+Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView& base, MdpStorage& out,
+                                std::int32_t successors, PatrolRunResult& result) {
+  auto table = std::make_unique<TransitionFeatures<kPatrolStates, kPatrolActions>>();
+  std::vector<std::int32_t> intended(static_cast<std::size_t>(kPatrolStates * kPatrolActions));
+  std::vector<std::uint8_t> masks(intended.size());
+  IRL_RETURN_IF_ERROR(PatrolTransitionFeatureTable(intended, masks));
+  IRL_RETURN_IF_ERROR(table->Reset(kPatrolStates, kPatrolActions, kPatrolTransitionFeatures));
+  for (std::int32_t s = 0; s < kPatrolStates; ++s) {
+    for (std::int32_t a = 0; a < kPatrolActions; ++a) {
+      const auto row = static_cast<std::size_t>(s * kPatrolActions + a);
+      IRL_RETURN_IF_ERROR(table->Set(s, a, intended[row], TransitionFeatureMask{masks[row]}));
+    }
+  }
+  std::vector<FeatureConstraint> constraints(intended.size());
+  ObservedTransitionCounts counts;
+  IRL_RETURN_IF_ERROR(CountFeatureConstraints(*table, observed, constraints, &counts));
+  std::vector<double> probabilities(static_cast<std::size_t>(kPatrolTransitionFeatures), 1.0);
+  if (counts.constraints > 0) {
+    HostArena memory(ExactFeatureSolverWorkspace::Bytes(kPatrolTransitionFeatures, counts.constraints));
+    ExactFeatureSolverWorkspace workspace;
+    IRL_RETURN_IF_ERROR(workspace.Create(memory.arena(), kPatrolTransitionFeatures, counts.constraints));
+    FeatureProbabilitySummary summary;
+    IRL_RETURN_IF_ERROR(SolveFeatureProbabilitiesExact(
+        std::span<const FeatureConstraint>(constraints).first(static_cast<std::size_t>(counts.constraints)),
+        kPatrolTransitionFeatures, ExactFeatureSolverOptions{}, workspace, probabilities, &summary));
+  }
+  std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
+  IRL_RETURN_IF_ERROR(PatrolStatePositions(PatrolOptions{}, xy));
+  const StatePositions positions{xy, kPatrolNearbyRadius};
+  ErrorModelSelection selection;
+  IRL_RETURN_IF_ERROR(ChooseErrorModel(*table, observed, positions, &selection));
+  // The models by likelihood, ties in ChooseErrorModel's order (Stop first).
+  std::array<int, kErrorModelCount> order{};
+  for (int m = 0; m < kErrorModelCount; ++m) order[static_cast<std::size_t>(m)] = m;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return selection.log_likelihood[a] > selection.log_likelihood[b]; });
+  Status built = Status::kCapacityExceeded;
+  for (const int m : order) {
+    if (!selection.available[m]) continue;
+    built = BuildTransitionFunction(base, *table, probabilities, static_cast<ErrorModel>(m), positions, successors, out);
+    if (built == Status::kCapacityExceeded) continue;
+    IRL_RETURN_IF_ERROR(built);
+    result.error_model = ErrorModelName(static_cast<ErrorModel>(m));
+    break;
+  }
+  IRL_RETURN_IF_ERROR(built);
+  result.feature_probabilities = probabilities;
+  return Status::kOk;
 }
 
 /// Multi-agent Hidden Data EM as section 7.2 runs it on the patrol: no restarts, at most 7 EM
@@ -252,7 +314,21 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   assumed.success_probability = PatrolAssumedSuccess(options.method);
   auto model_storage = std::make_unique<PatrolMdp>();
   Check(BuildPatrolMdp(assumed, *model_storage), "building the observer's model of the patrollers");
-  const std::vector<MdpView> model_mdps(kAgents, model_storage->view());
+  // mirl-star-t-int learns its model at each decision, with room for the intended outcome and
+  // those of the other actions (every solver sweeps every outcome slot, so room for Uniform's
+  // 124 would make it 60 times slower); before the first, it is what no observation gives:
+  // moves that always succeed.
+  const bool learns_t = options.method == PatrolMethod::kMirlStarTInt;
+  constexpr std::int32_t kLearnedSuccessors = 1 + kPatrolActions;
+  MdpSizes learned_sizes = mdp.sizes;
+  learned_sizes.successors = kLearnedSuccessors;
+  auto learned_t = std::make_unique<HostMdp>(learns_t ? learned_sizes : MdpSizes{1, 1, 1, 0}, mdp.discount);
+  PatrolRunResult result;
+  if (learns_t) {
+    const HostTrajectories nothing(kAgents, 1);
+    Check(LearnObservedTransitions(nothing, mdp, *learned_t, kLearnedSuccessors, result), "the observer's model");
+  }
+  const std::vector<MdpView> model_mdps(kAgents, learns_t ? learned_t->view() : model_storage->view());
   const PatrolInteraction game;
   const InteractionModel model = game.model(kAgents);
 
@@ -300,7 +376,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   std::vector<std::int32_t> equilibria(static_cast<std::size_t>(equilibria_count) * kAgents);
   Check(FindPureEquilibria(model.game, kAgents, equilibria, &equilibria_count), "the game's equilibria");
   ThreadPool pool(static_cast<std::size_t>(options.threads));
-  PatrolRunResult result;
+  const MdpSizes model_sizes = model_mdps[0].sizes;
   const auto learn = [&](const TrajectoryStorage& observed, std::span<const std::uint8_t> visible, double budget,
                          PatrolLearned& learned) -> Status {
     if (options.method == PatrolMethod::kKnownPolicy) {
@@ -317,6 +393,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
       return LearnByHiddenDataEm(options, model, model_mdps, observed, visible, equilibria, equilibria_count, budget, pool,
                                  learned, result);
     }
+    if (learns_t) IRL_RETURN_IF_ERROR(LearnObservedTransitions(observed, mdp, *learned_t, kLearnedSuccessors, result));
     MirlStarOptions solver;
     solver.interaction = options.method == PatrolMethod::kMirlStar     ? InteractionHandling::kIgnore
                          : options.method == PatrolMethod::kMirlStarNe ? InteractionHandling::kKnownEquilibrium
@@ -330,7 +407,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
     solver.seed = PatrolStreamSeed(options.seed, kPatrolStreamLearner);
     if (options.threads > 1) solver.executor = pool.executor();
     if (!options.frozen_clock) solver.optimizer.deadline = platform::DeadlineAfterSeconds(budget);
-    const std::vector<MdpSizes> sizes(kAgents, mdp.sizes);
+    const std::vector<MdpSizes> sizes(kAgents, model_sizes);
     MirlStarCapacity capacity;
     capacity.agents = kAgents;
     capacity.equilibria = equilibria_count;
@@ -365,9 +442,9 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
     return options.frozen_clock ? 0.0 : static_cast<double>(platform::NowNanoseconds()) * 1e-9;
   };
 
-  HostArena observer_memory(PatrolObserverWorkspace::Bytes(mdp.sizes, kAgents, map, attempt.horizon, equilibria_count));
+  HostArena observer_memory(PatrolObserverWorkspace::Bytes(model_sizes, kAgents, map, attempt.horizon, equilibria_count));
   PatrolObserverWorkspace workspace;
-  Check(workspace.Create(observer_memory.arena(), mdp.sizes, kAgents, map, attempt.horizon, equilibria_count), "memory");
+  Check(workspace.Create(observer_memory.arena(), model_sizes, kAgents, map, attempt.horizon, equilibria_count), "memory");
   HostTrajectories observed(kAgents, static_cast<std::size_t>(kAgents) * mission_steps);
   Rng observer_rng(PatrolStreamSeed(options.seed, kPatrolStreamObserver));
   Check(RunPatrolAttempt(map, *views, model, model_mdps, mission, options.observability, attempt, learn, clock, observer_rng,
@@ -444,6 +521,10 @@ std::string PatrolResultJson(const PatrolRunOptions& options, const PatrolRunRes
   j["visible_cells"] = result.visible_cells;
   j["observed_steps"] = result.observed_steps;
   j["learner_status"] = result.learner_status;
+  if (options.method == PatrolMethod::kMirlStarTInt) {
+    j["feature_probabilities"] = result.feature_probabilities;
+    j["error_model"] = result.error_model;
+  }
   nlohmann::ordered_json path = nlohmann::ordered_json::array();
   for (std::int32_t k = 0; k < o.path_length; ++k) {
     const PatrolCell at = kPatrolSmallTask.at[static_cast<std::size_t>(o.observer_cells[k])];

@@ -29,6 +29,10 @@ enum class PatrolMethod : std::uint8_t {
   kFixedT80,
   kFixedT90,
   kFixedT95,
+  /// mIRL*/T+Int: the patrollers' T learned from the same observations first (chapter 5: the
+  /// transition features' success probabilities by the exact program, the error model by
+  /// Eq. 5.5), then mIRL*+Int and the prediction with it.
+  kMirlStarTInt,
   kHdemGibbs,    ///< multi-agent Hidden Data EM (section 6.3, equilibrium known), Gibbs E-step
   kHdemBlocked,  ///< ... blocked Gibbs: one agent's state and action at a step
   kHdemMaBlocked,  ///< ... multi-agent blocked Gibbs: every agent's state and action at a step
@@ -84,6 +88,8 @@ inline constexpr PatrolMethodEntry kPatrolMethods[] = {
     {"fixed-t-80", PatrolMethod::kFixedT80, "mIRL*+Int with every move assumed to succeed 80 % of the time"},
     {"fixed-t-90", PatrolMethod::kFixedT90, "mIRL*+Int with every move assumed to succeed 90 % of the time"},
     {"fixed-t-95", PatrolMethod::kFixedT95, "mIRL*+Int with every move assumed to succeed 95 % of the time"},
+    {"mirl-star-t-int", PatrolMethod::kMirlStarTInt,
+     "mIRL*/T+Int: the patrollers' transition function learned from the observations, then mIRL*+Int with it"},
     {"hdem-gibbs", PatrolMethod::kHdemGibbs, "multi-agent Hidden Data EM, equilibrium given, Gibbs E-step (section 7.2)"},
     {"hdem-blocked", PatrolMethod::kHdemBlocked,
      "multi-agent Hidden Data EM, equilibrium given, blocked Gibbs: one agent's state and action at a step"},
@@ -142,6 +148,10 @@ struct PatrolRunResult {
   std::vector<std::int32_t> true_equilibrium;
   std::vector<std::int32_t> visible_cells;  ///< hallway cells the observer sees
   std::int32_t observed_steps = 0;          ///< patroller steps seen during the observation
+  /// mirl-star-t-int: the learned transition function's feature probabilities (left wheel,
+  /// right wheel, navigation, floor) and error model at the last decision; empty otherwise.
+  std::vector<double> feature_probabilities;
+  std::string error_model;
   std::int32_t agents = 2;
   std::int32_t features = kPatrolFeatures;
   std::string learner_status = "ok";
