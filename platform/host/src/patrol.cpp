@@ -315,9 +315,9 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   auto model_storage = std::make_unique<PatrolMdp>();
   Check(BuildPatrolMdp(assumed, *model_storage), "building the observer's model of the patrollers");
   // mirl-star-t-int learns its model at each decision, with room for the intended outcome and
-  // those of the other actions (every solver sweeps every outcome slot, so room for Uniform's
-  // 124 would make it 60 times slower); before the first, it is what no observation gives:
-  // moves that always succeed.
+  // those of the other actions: every solver sweeps every outcome slot of a row, so room for
+  // Uniform's 124 would cost 25 times these 5 (and these 5 already 2.5 times the known T's 2).
+  // Before the first decision it is what no observation gives: moves that always succeed.
   const bool learns_t = options.method == PatrolMethod::kMirlStarTInt;
   constexpr std::int32_t kLearnedSuccessors = 1 + kPatrolActions;
   MdpSizes learned_sizes = mdp.sizes;
