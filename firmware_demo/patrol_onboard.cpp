@@ -254,6 +254,7 @@ bool Learn(const InteractionModel& model, std::span<const MdpView> mdps, Report&
   options.equilibria = std::span<const std::int32_t>(g_equilibria, static_cast<std::size_t>(r.equilibria) * kWidth);
   options.observed_states = g_observed_states;
   options.seed = PatrolStreamSeed(kSeed, kPatrolStreamLearner);
+  options.optimizer.max_iterations = kPatrolMirlStarIterations;
   for (double& w : g_observer.weights) w = 0.0;
   IRL_FIRMWARE_STEP(r, "mirl-star-int",
                     SolveMirlStar(model, mdps, g_observed, options, g_learner, g_observer.weights, &r.summary));

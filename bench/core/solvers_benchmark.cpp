@@ -4,6 +4,10 @@
 // Each iteration of a benchmark is ONE sweep through the public API (max_iterations = 1,
 // warm-started, so nothing is re-initialised). Counters: `transitions_per_second` counts the
 // (state, action, successor) terms a sweep touches, `sweeps_per_second` the sweeps.
+//
+// BM_PatrolValueIteration is one whole solve of the patrol MDP (124 states, the true weights, the
+// mIRL* learners' tolerance of 1e-9), by Jacobi (sweep:0) or Gauss-Seidel (sweep:1) sweeps;
+// `sweeps` is how many the solve took.
 
 #include <benchmark/benchmark.h>
 
@@ -121,6 +125,34 @@ void BM_VisitationStep(benchmark::State& state) {
   SetCounters(state, states, successors);
 }
 
+void BM_PatrolValueIteration(benchmark::State& state) {
+  const irl::PatrolOptions patrol;
+  auto storage = std::make_unique<irl::PatrolMdp>();
+  if (irl::BuildPatrolMdp(patrol, *storage) != irl::Status::kOk) state.SkipWithError("the patrol MDP");
+  const irl::MdpView mdp = storage->view();
+  std::vector<double> reward(mdp.sizes.rows());
+  if (irl::ComputeReward(mdp, patrol.true_weights, reward) != irl::Status::kOk) state.SkipWithError("the reward");
+  std::vector<std::byte> memory(irl::ValueIterationWorkspace::Bytes(irl::kPatrolStates));
+  irl::Arena arena(memory.data(), memory.size());
+  irl::ValueIterationWorkspace w;
+  if (w.Create(arena, irl::kPatrolStates) != irl::Status::kOk) state.SkipWithError("workspace");
+  std::vector<double> values(static_cast<std::size_t>(irl::kPatrolStates));
+  std::vector<std::int32_t> policy(static_cast<std::size_t>(irl::kPatrolStates));
+  irl::ValueIterationOptions options;
+  options.tolerance = 1e-9;
+  options.sweep = state.range(0) == 1 ? irl::ValueIterationSweep::kGaussSeidel : irl::ValueIterationSweep::kJacobi;
+  irl::ValueIterationSummary summary;
+  for (auto _ : state) {
+    const irl::Status s = irl::SolveValueIteration(mdp, reward, options, w, values, policy, &summary);
+    benchmark::DoNotOptimize(s);
+    benchmark::DoNotOptimize(values.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["sweeps"] = summary.iterations;
+  state.counters["solves_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 void Sizes(benchmark::internal::Benchmark* b) {
   for (const int states : {25, 124, 212, 1024}) {
     for (const int successors : {2, 3, 4, 5}) b->Args({states, successors});
@@ -130,5 +162,6 @@ void Sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_ValueIterationSweep)->Apply(Sizes);
 BENCHMARK(BM_SoftValueIterationSweep)->Apply(Sizes);
 BENCHMARK(BM_VisitationStep)->Apply(Sizes);
+BENCHMARK(BM_PatrolValueIteration)->ArgName("sweep")->Arg(0)->Arg(1);
 
 }  // namespace

@@ -1,12 +1,14 @@
 // The observer's decision on the patrol task (irl patrol, docs/patrol.md): from the end of the
 // observation to a plan, on the small map with two patrollers, 180 s observed at observability
 // 0.5, the learner on the host's two-thread pool, 64 projections per forecast. Argument: the
-// method (0 known-policy, 1 mirl-star, 2 mirl-star-ne, 3 mirl-star-int). Each iteration is one
+// method (0 known-policy, 1 mirl-star, 2 mirl-star-ne, 3 mirl-star-int, 4 hdem-blocked,
+// 5 mhdem-int). Each iteration is one
 // attempt with its own seed; the time recorded is the decision's alone (manual time): the
 // learning plus one forecast and plan, as the platform clock measured them inside the attempt.
 // Counters: learning and one plan in seconds, the decision as a share of the 2-second patrol
 // step and of the 20-minute time limit, the share of attempts that reached the goal, mean LBA.
-// The goal: a decision under 0.25 s with mIRL*+Int on two cores.
+// The goals: a decision under 0.25 s with mIRL*+Int and under 1 s with Blocked-Gibbs Hidden Data
+// EM, on two cores.
 
 #include <benchmark/benchmark.h>
 
@@ -16,7 +18,8 @@ namespace {
 
 constexpr irl::host::PatrolMethod kMethods[] = {irl::host::PatrolMethod::kKnownPolicy, irl::host::PatrolMethod::kMirlStar,
                                                 irl::host::PatrolMethod::kMirlStarNe,
-                                                irl::host::PatrolMethod::kMirlStarInt};
+                                                irl::host::PatrolMethod::kMirlStarInt, irl::host::PatrolMethod::kHdemBlocked,
+                                                irl::host::PatrolMethod::kMhdemInt};
 
 void BM_PatrolDecision(benchmark::State& state) {
   irl::host::PatrolRunOptions options;
@@ -45,6 +48,6 @@ void BM_PatrolDecision(benchmark::State& state) {
   state.counters["lba"] = lba / n;
 }
 
-BENCHMARK(BM_PatrolDecision)->ArgName("method")->DenseRange(0, 3)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PatrolDecision)->ArgName("method")->DenseRange(0, 5)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -69,8 +69,10 @@ TEST(ValueIteration, SolvesTheHandWorkedStochasticThreeStateChain) {
 }
 
 TEST(ValueIteration, ResultSatisfiesTheBellmanEquationOnRandomMdps) {
-  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
     SCOPED_TRACE(::testing::Message() << "seed " << seed);
+    ValueIterationOptions vi;
+    vi.sweep = seed % 2 == 0 ? ValueIterationSweep::kGaussSeidel : ValueIterationSweep::kJacobi;
     RandomMdpOptions options;
     options.states = 40;
     options.max_successors = 5;
@@ -83,7 +85,7 @@ TEST(ValueIteration, ResultSatisfiesTheBellmanEquationOnRandomMdps) {
     ASSERT_EQ(w.Create(buffer.arena, 40), Status::kOk);
     std::vector<double> v(40);
     std::vector<std::int32_t> pi(40);
-    ASSERT_EQ(SolveValueIteration(mdp, p.reward, {}, w, v, pi, nullptr), Status::kOk);
+    ASSERT_EQ(SolveValueIteration(mdp, p.reward, vi, w, v, pi, nullptr), Status::kOk);
     for (int s = 0; s < 40; ++s) {
       double best = -1e300;
       for (int a = 0; a < 4; ++a) {
@@ -97,6 +99,48 @@ TEST(ValueIteration, ResultSatisfiesTheBellmanEquationOnRandomMdps) {
         }
       }
       EXPECT_NEAR(best, v[static_cast<std::size_t>(s)], 1e-9);
+    }
+  }
+}
+
+// A chain of 60 states, each moving deterministically to its neighbour towards a terminal end
+// whose step pays 1; discount 0.9. By hand V(end) = 1 and a state d steps from it has 0.9^d.
+// Jacobi carries the reward one state a sweep, so it needs more than 60 sweeps; Gauss-Seidel's
+// sweep against the direction of travel carries it the whole way, and its next sweep sees no
+// change. Run both ways round, the chain checks that the sweeps alternate their direction: a
+// sweep always in index order would need 60 for the chain that flows towards index 59.
+TEST(ValueIteration, GaussSeidelCarriesARewardAlongAChainInOneSweepEachWay) {
+  constexpr int kStates = 60;
+  for (const bool towards_last : {true, false}) {
+    SCOPED_TRACE(towards_last ? "towards the last state" : "towards state 0");
+    FixedMdp<kStates, 1, 1, 1> m;
+    ASSERT_EQ(m.Reset(MdpSizes{kStates, 1, 1, 1}, 0.9), Status::kOk);
+    const int end = towards_last ? kStates - 1 : 0;
+    std::vector<double> reward(kStates, 0.0);
+    reward[static_cast<std::size_t>(end)] = 1.0;
+    for (int s = 0; s < kStates; ++s) {
+      if (s != end) {
+        ASSERT_EQ(m.AddTransition(s, 0, towards_last ? s + 1 : s - 1, 1.0), Status::kOk);
+      }
+    }
+    ASSERT_EQ(m.SetTerminal(end), Status::kOk);
+    ArenaBuffer buffer(ValueIterationWorkspace::Bytes(kStates));
+    ValueIterationWorkspace w;
+    ASSERT_EQ(w.Create(buffer.arena, kStates), Status::kOk);
+    std::vector<double> jacobi(kStates), gauss_seidel(kStates);
+    ValueIterationOptions options;
+    ValueIterationSummary js, gs;
+    ASSERT_EQ(SolveValueIteration(m.view(), reward, options, w, jacobi, {}, &js), Status::kOk);
+    options.sweep = ValueIterationSweep::kGaussSeidel;
+    ASSERT_EQ(SolveValueIteration(m.view(), reward, options, w, gauss_seidel, {}, &gs), Status::kOk);
+    EXPECT_EQ(js.termination, Termination::kConverged);
+    EXPECT_EQ(gs.termination, Termination::kConverged);
+    EXPECT_GT(js.iterations, kStates);
+    EXPECT_LE(gs.iterations, 3);
+    for (int s = 0; s < kStates; ++s) {
+      const double expected = std::pow(0.9, std::abs(end - s));
+      EXPECT_NEAR(jacobi[static_cast<std::size_t>(s)], expected, 1e-8) << "state " << s;
+      EXPECT_NEAR(gauss_seidel[static_cast<std::size_t>(s)], expected, 1e-8) << "state " << s;
     }
   }
 }

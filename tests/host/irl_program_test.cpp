@@ -963,15 +963,15 @@ TEST_F(IrlProgram, PatrolChargesANamedProcessorsFactorForTheLearner) {
     return nlohmann::json::parse(Ok("patrol --seed 3 --observe 20 --quiet " + args))["cpu_scale"].get<double>();
   };
   // The factors of host::kPatrolCpuTargets: the mIRL* methods' and the Hidden Data EM methods'.
-  EXPECT_EQ(scale("--method known-policy --no-clock --cpu-scale cortex-m7"), 31.0);
-  EXPECT_EQ(scale("--method mhdem-int --no-clock --cpu-scale cortex-m7"), 14.0);
+  EXPECT_EQ(scale("--method known-policy --no-clock --cpu-scale cortex-m7"), 45.0);
+  EXPECT_EQ(scale("--method mhdem-int --no-clock --cpu-scale cortex-m7"), 49.0);
   EXPECT_EQ(scale("--method known-policy --no-clock --cpu-scale host"), 1.0);
   EXPECT_EQ(scale("--method known-policy --no-clock --cpu-scale 2.5"), 2.5);
   // On the real clock the learning is charged that many times over.
   const nlohmann::json charged =
       nlohmann::json::parse(Ok("patrol --method mirl-star-int --seed 3 --observe 20 --quiet --cpu-scale cortex-a72"));
-  EXPECT_NEAR(charged["learning_mission_seconds"].get<double>(), 7.0 * charged["learning_seconds"].get<double>(),
-              7.0 * 0.0005 + 0.0005);
+  EXPECT_NEAR(charged["learning_mission_seconds"].get<double>(), 10.0 * charged["learning_seconds"].get<double>(),
+              10.0 * 0.0005 + 0.0005);
   ExpectBadInput("patrol --cpu-scale cortex-m4",
                  "irl: --cpu-scale cortex-m4: a positive factor or one of host, cortex-a72, cortex-m7");
   ExpectBadInput("patrol --cpu-scale 0", "irl: --cpu-scale 0: a positive factor or one of host, cortex-a72, cortex-m7");
@@ -1033,6 +1033,25 @@ TEST_F(IrlProgram, PatrolRunsOneAttemptAndPrintsItsSummary) {
                  "irl: --observe 1300: the observation must end before the time limit (1200 s)");
   ExpectBadInput("patrol --observe 180.5 --time-limit 181 --method random",
                  "irl: --observe 180: the observation must end at least one 2-second step before the time limit (181 s)");
+}
+
+// The mIRL* methods' Nelder-Mead search stops after --search-iterations (default 125, section
+// 7.1.5's limit): the same weights with the default given explicitly, others with a limit of 2,
+// and the setting recorded in a trials CSV so that a resumed file keeps it.
+TEST_F(IrlProgram, PatrolSearchIterationsLimitTheMirlStarSearch) {
+  const std::string attempt = "patrol --method mirl-star-int --seed 3 --observe 60 --no-clock --quiet";
+  const nlohmann::json by_default = nlohmann::json::parse(Ok(attempt));
+  const nlohmann::json explicit_limit = nlohmann::json::parse(Ok(attempt + " --search-iterations 125"));
+  const nlohmann::json short_search = nlohmann::json::parse(Ok(attempt + " --search-iterations 2"));
+  EXPECT_EQ(by_default["weights"], explicit_limit["weights"]);
+  EXPECT_NE(by_default["weights"], short_search["weights"]);
+  Ok("patrol --method mirl-star --seed 3 --observe 60 --no-clock --quiet --trials 1 --csv ex/s.csv --search-iterations 2");
+  const std::string csv = Slurp(dir_ / "ex" / "s.csv");
+  EXPECT_NE(csv.find(",none;search_iterations=2,"), std::string::npos) << csv;
+  ExpectBadInput("patrol --method random --search-iterations 3",
+                 "irl: --search-iterations: random does not use it (only the mIRL* methods)");
+  ExpectBadInput("patrol --method hdem-gibbs --search-iterations 3",
+                 "irl: --search-iterations: hdem-gibbs does not use it (only the mIRL* methods)");
 }
 
 TEST_F(IrlProgram, PatrolTrialsAppendOneRowEachAndResume) {

@@ -1283,7 +1283,8 @@ std::string PatrolSettingsColumns(const PatrolCommandOptions& o) {
   return o.map + "," + o.method + (o.equilibrium_mixture ? "-mixture" : "") + "," + Number(o.observe) + "," + Number(o.observability) + "," +
          std::to_string(o.rollouts) + "," + std::to_string(o.horizon) + "," + Number(o.cpu_scale) + "," +
          Number(o.time_limit) + "," + o.start + "," + (o.no_clock ? "none" : "measured") +
-         (o.l2_given ? ";l2=" + Number(o.l2) : "");
+         (o.l2_given ? ";l2=" + Number(o.l2) : "") +
+         (o.search_iterations_given ? ";search_iterations=" + std::to_string(o.search_iterations) : "");
 }
 
 std::string PatrolCsvRow(const PatrolCommandOptions& o, std::uint64_t seed, const host::PatrolRunResult& r) {
@@ -1406,6 +1407,7 @@ host::PatrolRunOptions PatrolRun(const PatrolCommandOptions& options, const host
   run.picture = options.picture;
   run.observations = options.observations;
   run.l2 = options.l2;
+  run.search_iterations = options.search_iterations;
   run.start_rule = options.start == "earliest" ? PatrolStartRule::kEarliestPositive : PatrolStartRule::kBestValue;
   return run;
 }
@@ -1452,6 +1454,10 @@ void RunPatrol(const PatrolCommandOptions& given) {
   if (!options.cpu_target.empty()) options.cpu_scale = host::PatrolCpuScale(options.cpu_target, method->method);
   if (options.l2_given && method->method < host::PatrolMethod::kHdemGibbs) {
     throw BadInput("--l2: " + options.method + " does not use it (only the Hidden Data EM methods)");
+  }
+  if (options.search_iterations_given &&
+      (method->method < host::PatrolMethod::kMirlStar || method->method >= host::PatrolMethod::kHdemGibbs)) {
+    throw BadInput("--search-iterations: " + options.method + " does not use it (only the mIRL* methods)");
   }
   if (options.start != "earliest" && options.start != "best") {
     throw BadInput("--start " + options.start.substr(0, 40) + ": best or earliest");

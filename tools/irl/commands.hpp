@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "irl/domains/patrol_task.hpp"
 #include "irl/learning/maxent.hpp"
 
 namespace irl::tools {
@@ -136,6 +137,9 @@ struct PatrolCommandOptions {
   std::string observations;  ///< --observations FILE.csv: what the observer saw
   double l2 = 0.03;     ///< --l2, the Hidden Data EM methods (host::PatrolRunOptions::l2)
   bool l2_given = false;
+  /// --search-iterations, the mIRL* methods (host::PatrolRunOptions::search_iterations)
+  int search_iterations = kPatrolMirlStarIterations;
+  bool search_iterations_given = false;
   std::string start = "best";  ///< --start best|earliest
   std::string out;
   int trials = 0;    ///< --trials N: attempts with seeds seed .. seed + N - 1

@@ -292,6 +292,11 @@ int Run(int argc, char** argv) {
                          "the Hidden Data EM methods: precision of the M-step's Gaussian prior on the weights "
                          "(default 0.03, chosen for the patrol's single observation; irl learn's is 3)")
       ->check(CLI::NonNegativeNumber);
+  patrol_cmd->add_option("--search-iterations", patrol.search_iterations,
+                         "the mIRL* methods (mirl-star, mirl-star-ne, mirl-star-int, fixed-t-*, mirl-star-t-int): most "
+                         "Nelder-Mead iterations of the search (default 125, section 7.1.5's limit; 0: only its budget of "
+                         "1500 evaluations)")
+      ->check(CLI::NonNegativeNumber);
   patrol_cmd->add_option("--picture", patrol.picture,
                          "draw the attempt as a PNG: the map, what the observer sees, the last forecast, the "
                          "patrollers' visits and the observer's walk");
@@ -369,6 +374,7 @@ int Run(int argc, char** argv) {
   if (patrol_cmd->parsed()) {
     patrol.seed = irl::tools::ParseSeed(patrol_seed);
     patrol.l2_given = patrol_cmd->count("--l2") > 0;
+    patrol.search_iterations_given = patrol_cmd->count("--search-iterations") > 0;
     irl::tools::ParseCpuScale(patrol_cpu_scale, patrol);
     irl::tools::RunPatrol(patrol);
   }

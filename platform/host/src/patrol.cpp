@@ -284,6 +284,7 @@ void ValidatePatrolOptions(const PatrolRunOptions& options) {
     throw std::invalid_argument("--observability: a fraction of the hallway in [0, 1]");
   }
   if (!(options.l2 >= 0.0) || !std::isfinite(options.l2)) throw std::invalid_argument("--l2: a precision >= 0");
+  if (options.search_iterations < 0) throw std::invalid_argument("--search-iterations: 0 or more");
   if (!(options.cpu_scale > 0.0) || !std::isfinite(options.cpu_scale)) {
     throw std::invalid_argument("--cpu-scale: a positive factor");
   }
@@ -405,6 +406,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
                             ? std::span<const std::int32_t>(kTrueProfile, kAgents)
                             : std::span<const std::int32_t>(equilibria);
     solver.seed = PatrolStreamSeed(options.seed, kPatrolStreamLearner);
+    solver.optimizer.max_iterations = options.search_iterations;
     if (options.threads > 1) solver.executor = pool.executor();
     if (!options.frozen_clock) solver.optimizer.deadline = platform::DeadlineAfterSeconds(budget);
     const std::vector<MdpSizes> sizes(kAgents, model_sizes);

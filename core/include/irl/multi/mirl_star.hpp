@@ -95,6 +95,7 @@ struct MirlStarOptions {
 
   MirlStarOptions() {
     value_iteration.tolerance = 1e-9;
+    value_iteration.sweep = ValueIterationSweep::kGaussSeidel;
     optimizer.max_evaluations = 1500;
   }
   [[nodiscard]] Status Validate() const {

@@ -16,6 +16,19 @@
 
 namespace irl {
 
+/// How value iteration updates the values within a sweep.
+///  - kJacobi: every state's backup reads the previous sweep's values (Eq. 2.6 as written).
+///  - kGaussSeidel: in place, each backup reading the values already updated in this sweep,
+///    the states visited in index order on odd sweeps and in reverse on even ones. Where states
+///    are numbered along the paths the agent walks (a hallway, a grid), a forward and a
+///    backward sweep carry a reward along a whole path, where Jacobi sweeps carry it one step.
+///    On the patrol map (124 states, tolerance 1e-9) it takes 95 sweeps to Jacobi's 347, each
+///    dearer (a backup waits for the one before), and solves in about 40 % of the time
+///    (bench/core/solvers_benchmark.cpp, BM_PatrolValueIteration). The fixed point and the
+///    stopping rule are the same, so the values agree to the tolerance; a greedy choice between
+///    actions whose Q differ by less than that may differ.
+enum class ValueIterationSweep : std::uint8_t { kJacobi, kGaussSeidel };
+
 struct ValueIterationOptions {
   /// Stop when max_s |V_k(s) - V_{k-1}(s)| <= tolerance * (1 + max_s |V_k(s)|). The Bellman
   /// residual of the result is then at most discount times that bound.
@@ -23,6 +36,8 @@ struct ValueIterationOptions {
   int max_iterations = 100000;
   /// Start from the values passed in rather than from zero.
   bool warm_start = false;
+  /// How a sweep updates the values (ValueIterationSweep).
+  ValueIterationSweep sweep = ValueIterationSweep::kJacobi;
   Deadline deadline{};
 
   [[nodiscard]] Status Validate() const {
@@ -53,31 +68,58 @@ struct ValueIterationSummary {
 
 namespace detail {
 
-/// One Jacobi sweep V_out = max_a Q(s, a); returns max_s |V_out - V_in| and max_s |V_out|.
+/// The backup max_a Q(s, a) of state `s` from the values `v` (-infinity if no action applies).
 template <int kSlots>
-inline void HardSweep(const MdpView& mdp, const double* reward, const double* v_in, double* v_out,
-                      double* max_change, double* max_abs) {
+inline double BestBackup(const MdpView& mdp, const double* reward, const double* v, std::int32_t s) {
   const int slots = mdp.max_successors();
   const std::int32_t actions = mdp.num_actions();
   const std::int32_t* next = mdp.next.data();
   const double* prob = mdp.probability.data();
   const std::uint8_t* count = mdp.successor_count.data();
-  const double discount = mdp.discount;
+  double best = -std::numeric_limits<double>::infinity();
+  std::size_t row = static_cast<std::size_t>(s) * static_cast<std::size_t>(actions);
+  for (std::int32_t a = 0; a < actions; ++a, ++row) {
+    const std::size_t base = row * static_cast<std::size_t>(slots);
+    const double q = reward[row] + mdp.discount * ExpectedValue<kSlots>(next + base, prob + base, v, slots);
+    best = (count[row] != 0 && q > best) ? q : best;
+  }
+  return best;
+}
+
+/// One Jacobi sweep V_out = max_a Q(s, a); returns max_s |V_out - V_in| and max_s |V_out|.
+template <int kSlots>
+inline void HardSweep(const MdpView& mdp, const double* reward, const double* v_in, double* v_out,
+                      double* max_change, double* max_abs) {
   double change = 0.0;
   double largest = 0.0;
-  std::size_t row = 0;
   for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
-    double best = -std::numeric_limits<double>::infinity();
-    for (std::int32_t a = 0; a < actions; ++a, ++row) {
-      const std::size_t base = row * static_cast<std::size_t>(slots);
-      const double q = reward[row] + discount * ExpectedValue<kSlots>(next + base, prob + base, v_in, slots);
-      best = (count[row] != 0 && q > best) ? q : best;
-    }
+    const double best = BestBackup<kSlots>(mdp, reward, v_in, s);
     const double diff = Abs(best - v_in[s]);
     change = !(diff <= change) ? diff : change;  // a NaN difference wins, so it is caught
     const double magnitude = Abs(best);
     largest = magnitude > largest ? magnitude : largest;
     v_out[s] = best;
+  }
+  *max_change = change;
+  *max_abs = largest;
+}
+
+/// One Gauss-Seidel sweep in place, in index order (`forward`) or in reverse; returns the
+/// largest change of a state's value and max_s |V|.
+template <int kSlots>
+inline void GaussSeidelSweep(const MdpView& mdp, const double* reward, double* v, bool forward,
+                             double* max_change, double* max_abs) {
+  double change = 0.0;
+  double largest = 0.0;
+  const std::int32_t states = mdp.num_states();
+  for (std::int32_t k = 0; k < states; ++k) {
+    const std::int32_t s = forward ? k : states - 1 - k;
+    const double best = BestBackup<kSlots>(mdp, reward, v, s);
+    const double diff = Abs(best - v[s]);
+    change = !(diff <= change) ? diff : change;
+    const double magnitude = Abs(best);
+    largest = magnitude > largest ? magnitude : largest;
+    v[s] = best;
   }
   *max_change = change;
   *max_abs = largest;
@@ -108,8 +150,8 @@ inline void GreedyPolicy(const MdpView& mdp, const double* reward, const double*
 
 }  // namespace detail
 
-/// Solves the discounted Bellman equation V(s) = max_a [R(s, a) + discount sum T V] by Jacobi
-/// sweeps from V = 0 (or from `values` when warm-starting), and writes the greedy policy (first
+/// Solves the discounted Bellman equation V(s) = max_a [R(s, a) + discount sum T V] by sweeps
+/// (Jacobi or Gauss-Seidel: options.sweep) from V = 0 (or from `values` when warm-starting), and writes the greedy policy (first
 /// maximising action). `reward` is R(s, a) row-major (S * A); `values` has S entries, `policy` S
 /// entries or none. Requires discount < 1. Each sweep is O(S A K).
 /// Fails with kInvalidOptions, kInvalidArgument (sizes, or discount >= 1), or kNumericalFailure
@@ -145,10 +187,14 @@ inline void GreedyPolicy(const MdpView& mdp, const double* reward, const double*
       }
       double change = 0.0;
       double largest = 0.0;
-      detail::HardSweep<kSlots>(mdp, reward.data(), current, scratch, &change, &largest);
-      double* t = current;
-      current = scratch;
-      scratch = t;
+      if (options.sweep == ValueIterationSweep::kGaussSeidel) {
+        detail::GaussSeidelSweep<kSlots>(mdp, reward.data(), current, it % 2 == 0, &change, &largest);
+      } else {
+        detail::HardSweep<kSlots>(mdp, reward.data(), current, scratch, &change, &largest);
+        double* t = current;
+        current = scratch;
+        scratch = t;
+      }
       sum.iterations = it + 1;
       sum.final_change = change;
       if (!IsFinite(change) || !IsFinite(largest)) break;

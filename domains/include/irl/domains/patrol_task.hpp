@@ -684,6 +684,15 @@ inline constexpr std::uint64_t kPatrolStreamLearner = 3;
 /// (goal reached 1, 7, 12, 8, 6 of 20 for 3, 0.3, 0.03, 0.003, 0) and checked on seeds 21-40
 /// (6 of 20 for 0.03, 2 for 3). `irl patrol` and the firmware program share them.
 inline constexpr int kPatrolHiddenDataEmIterations = 7;
+/// The Nelder-Mead iterations the observer's mIRL* methods (mIRL*, +ne, +Int, the fixed- and
+/// learned-T ones) run at most: section 7.1.5 limits mIRL*+Int to 125. On the observations of
+/// seeds 1 to 12 at observability 0.5 after 180 s, mIRL*+Int's mean learned behaviour accuracy
+/// is 0.889 under the limit and 0.885 with only the search's budget of 1500 evaluations, which
+/// it spends (1448 on average) where the limit stops it after 421; over 20 attempts
+/// (`irl patrol --method mirl-star-int --rollouts 64 --no-clock --trials 20 --seed 1`) it
+/// reaches the goal 3 times under the limit and 4 without, with mean accuracies 0.878 and 0.879.
+/// `irl patrol` and the firmware program share it.
+inline constexpr int kPatrolMirlStarIterations = 125;
 inline constexpr int kPatrolHiddenDataEmMultiStepIterations = 3;
 inline constexpr double kPatrolHiddenDataEmL2 = 0.03;
 

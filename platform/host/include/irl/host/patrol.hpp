@@ -40,13 +40,15 @@ enum class PatrolMethod : std::uint8_t {
   kMhdemInt,       ///< multi-agent Hidden Data EM that also learns the equilibrium (blocked Gibbs)
 };
 
-/// A robot processor for `irl patrol --cpu-scale NAME`: how many times longer than this
-/// project's build machine (an AMD EPYC virtual machine) it takes to learn, from the firmware
-/// program's measurements (firmware_demo/README.md): the Cortex-M7 at 600 MHz from its
-/// instruction counts under QEMU at a cycle per instruction, the Cortex-A72 at 1.5 GHz an
-/// estimate from instruction counts. The factor depends on the learner: the host runs Hidden
-/// Data EM's soft value iterations at about half the instruction rate of mIRL*'s value
-/// iterations, while the estimates charge both alike.
+/// A robot processor for `irl patrol --cpu-scale NAME`: how many times longer than `irl patrol`
+/// on this project's build machine (an AMD EPYC virtual machine, the learner on two threads)
+/// the processor takes for the same decision on one core, from the firmware program's
+/// measurements (firmware_demo/README.md): the Cortex-M7 at 600 MHz from its instruction counts
+/// under QEMU at a cycle per instruction, the Cortex-A72 at 1.5 GHz an estimate from
+/// instruction counts. The factor depends on the learner: Hidden Data EM's M-steps run on both
+/// host threads, mIRL*+Int's evaluations gain little from the second, and the host runs Hidden
+/// Data EM's soft value iterations at a lower instruction rate than mIRL*'s value iterations,
+/// while the estimates charge both alike.
 struct PatrolCpuTarget {
   std::string_view name;
   double mirl_star;        ///< the mIRL* methods (and those that learn nothing)
@@ -55,10 +57,10 @@ struct PatrolCpuTarget {
 
 inline constexpr PatrolCpuTarget kPatrolCpuTargets[] = {
     {"host", 1.0, 1.0},
-    // mIRL*+Int: about 11 s (9 to 13) against 1.53 s; Hidden Data EM about 9.4 s (8.4 to 10.5) against 2.83 s.
-    {"cortex-a72", 7.0, 3.3},
-    // mIRL*+Int: 29.5e9 instructions, 49 s, against 1.53 s; Hidden Data EM 23.6e9, 39 s, against 2.83 s.
-    {"cortex-m7", 31.0, 14.0},
+    // mIRL*+Int: about 0.84 s (0.69 to 0.99) against 0.083 s; Hidden Data EM about 9.4 s (8.4 to 10.5) against 0.80 s.
+    {"cortex-a72", 10.0, 12.0},
+    // mIRL*+Int: 2.23e9 instructions, 3.7 s, against 0.083 s; Hidden Data EM 23.6e9, 39 s, against 0.80 s.
+    {"cortex-m7", 45.0, 49.0},
 };
 
 struct PatrolMethodEntry {
@@ -127,6 +129,9 @@ struct PatrolRunOptions {
   /// The Hidden Data EM methods: precision of the M-step's Gaussian prior (MaxEntOptions::l2);
   /// kPatrolHiddenDataEmL2 (domains/patrol_task.hpp) says why 0.03.
   double l2 = kPatrolHiddenDataEmL2;
+  /// The mIRL* methods: most Nelder-Mead iterations (NelderMeadOptions::max_iterations; 0: only
+  /// the evaluation budget); kPatrolMirlStarIterations (domains/patrol_task.hpp) says why 125.
+  std::int32_t search_iterations = kPatrolMirlStarIterations;
   /// When not empty, a PNG of the attempt is written here (docs/patrol.md: the picture).
   std::string picture;
   /// When not empty, what the observer saw during its observation is written here as a
