@@ -56,16 +56,21 @@ TEST(ValueIteration, SolvesTheHandWorkedStochasticThreeStateChain) {
   ArenaBuffer buffer(ValueIterationWorkspace::Bytes(3));
   ValueIterationWorkspace w;
   ASSERT_EQ(w.Create(buffer.arena, 3), Status::kOk);
-  std::vector<double> v(3);
-  std::vector<std::int32_t> pi(3);
-  ASSERT_EQ(SolveValueIteration(m.view(), reward, {}, w, v, pi, nullptr), Status::kOk);
-  const double v1 = 7.2 / 0.82;
-  EXPECT_NEAR(v[2], 10.0, 1e-8);
-  EXPECT_NEAR(v[1], v1, 1e-8);
-  EXPECT_NEAR(v[0], 0.72 * v1 / 0.82, 1e-8);
-  EXPECT_EQ(pi[0], 1);
-  EXPECT_EQ(pi[1], 1);
-  EXPECT_EQ(pi[2], 0);
+  for (const ValueIterationSweep sweep : {ValueIterationSweep::kJacobi, ValueIterationSweep::kGaussSeidel}) {
+    SCOPED_TRACE(sweep == ValueIterationSweep::kJacobi ? "Jacobi" : "Gauss-Seidel");
+    ValueIterationOptions options;
+    options.sweep = sweep;
+    std::vector<double> v(3);
+    std::vector<std::int32_t> pi(3);
+    ASSERT_EQ(SolveValueIteration(m.view(), reward, options, w, v, pi, nullptr), Status::kOk);
+    const double v1 = 7.2 / 0.82;
+    EXPECT_NEAR(v[2], 10.0, 1e-8);
+    EXPECT_NEAR(v[1], v1, 1e-8);
+    EXPECT_NEAR(v[0], 0.72 * v1 / 0.82, 1e-8);
+    EXPECT_EQ(pi[0], 1);
+    EXPECT_EQ(pi[1], 1);
+    EXPECT_EQ(pi[2], 0);
+  }
 }
 
 TEST(ValueIteration, ResultSatisfiesTheBellmanEquationOnRandomMdps) {
@@ -175,6 +180,9 @@ TEST(ValueIteration, RejectsBadArguments) {
   ValueIterationOptions bad;
   bad.max_iterations = 0;
   EXPECT_EQ(SolveValueIteration(p.mdp(), p.reward, bad, w, v, {}, nullptr), Status::kInvalidOptions);
+  ValueIterationOptions unknown_sweep;
+  unknown_sweep.sweep = static_cast<ValueIterationSweep>(7);
+  EXPECT_EQ(SolveValueIteration(p.mdp(), p.reward, unknown_sweep, w, v, {}, nullptr), Status::kInvalidOptions);
   ValueIterationWorkspace empty;
   EXPECT_EQ(SolveValueIteration(p.mdp(), p.reward, {}, empty, v, {}, nullptr), Status::kInvalidArgument);
 }

@@ -29,16 +29,17 @@ def main():
     firmware = json.loads(subprocess.run([program], check=True, capture_output=True, text=True).stdout)
     log = firmware["log"]  # the attempt the embedded log comes from
 
-    def irl_patrol(method):
+    def irl_patrol(method, *extra):
         return json.loads(subprocess.run(
             [irl, "patrol", "--map", "small", "--method", method,
              "--observe", str(2 * log["steps"]), "--observability", str(log["observability"]),
-             "--seed", str(log["seed"]), "--no-clock", "--quiet"],
+             "--seed", str(log["seed"]), "--no-clock", "--quiet", *extra],
             check=True, capture_output=True, text=True).stdout)
 
     host = irl_patrol("mirl-star-int")
     em = irl_patrol("mhdem-int")
-    learned_t = irl_patrol("mirl-star-t-int")
+    # The firmware learns one transition function from both patrollers' steps.
+    learned_t = irl_patrol("mirl-star-t-int", "--shared-transitions")
     failures = []
 
     def same(what, a, b):
@@ -56,9 +57,11 @@ def main():
     same("mhdem-int posterior (bits)", [bits(x) for x in em["omega"]], firmware["hidden_data_em_posterior_bits"])
     same("mhdem-int equilibrium", em["equilibrium"], firmware["hidden_data_em_equilibrium"])
     same("mirl-star-t-int decisions (one: its T is learned from the firmware's log)", 1, learned_t["plans"])
-    same("mirl-star-t-int feature probabilities (bits)", [bits(x) for x in learned_t["feature_probabilities"]],
-         firmware["feature_probabilities_bits"])
-    same("mirl-star-t-int error model", learned_t["error_model"], firmware["transitions"]["error_model"])
+    for agent in range(2):
+        same("mirl-star-t-int feature probabilities of patroller %d (bits)" % agent,
+             [bits(x) for x in learned_t["feature_probabilities"][agent]], firmware["feature_probabilities_bits"])
+        same("mirl-star-t-int error model of patroller %d" % agent, learned_t["error_model"][agent],
+             firmware["transitions"]["error_model"])
     if failures:
         print("\n".join(failures))
         return 1
@@ -66,7 +69,7 @@ def main():
           % (firmware["equilibrium"], firmware["start_step"]))
     print("its Hidden Data EM weights, posterior and equilibrium %s are irl patrol's mhdem-int's;"
           % (firmware["hidden_data_em_equilibrium"],))
-    print("its transition function (error model %s) is irl patrol's mirl-star-t-int's"
+    print("its transition function (error model %s) is that of irl patrol's mirl-star-t-int --shared-transitions"
           % (firmware["transitions"]["error_model"],))
     return 0
 

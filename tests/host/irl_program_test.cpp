@@ -944,16 +944,15 @@ TEST_F(IrlProgram, PatrolLearnedTMethodLearnsTheTransitionFunctionFirst) {
   const nlohmann::json learned = run("mirl-star-t-int");
   EXPECT_FALSE(known.contains("feature_probabilities"));
   ASSERT_TRUE(learned.contains("feature_probabilities"));
-  ASSERT_EQ(learned["feature_probabilities"].size(), 4u);  // left wheel, right wheel, navigation, floor
-  for (const auto& p : learned["feature_probabilities"]) {
-    EXPECT_GE(p.get<double>(), 0.0);
-    EXPECT_LE(p.get<double>(), 1.0);
-  }
-  // No seen move failed in these 20 steps, so the learned T is that of moves that always
+  ASSERT_EQ(learned["feature_probabilities"].size(), 2u);  // one per patroller
+  ASSERT_EQ(learned["feature_probabilities"][0].size(), 4u);  // left wheel, right wheel, navigation, floor
+  // No seen move failed in these 20 steps, so each learned T is that of moves that always
   // succeed (the true one 92.5 %), Stop the error model (ties go to it), and the weights that
   // explain the same observations under it are not those learned with the true T.
-  EXPECT_EQ(learned["feature_probabilities"], (std::vector<double>{1.0, 1.0, 1.0, 1.0}));
-  EXPECT_EQ(learned["error_model"], "stop");
+  for (const auto& agent : learned["feature_probabilities"]) {
+    EXPECT_EQ(agent, (std::vector<double>{1.0, 1.0, 1.0, 1.0}));
+  }
+  EXPECT_EQ(learned["error_model"], (std::vector<std::string>{"stop", "stop"}));
   EXPECT_EQ(learned["observed_steps"], known["observed_steps"]);
   EXPECT_NE(learned["weights"], known["weights"]);
 }
@@ -1035,6 +1034,33 @@ TEST_F(IrlProgram, PatrolRunsOneAttemptAndPrintsItsSummary) {
                  "irl: --observe 180: the observation must end at least one 2-second step before the time limit (181 s)");
 }
 
+// R15's damaged wheel: with --damaged-wheel the second patroller's left wheel succeeds with the
+// given probability, so it walks (and turns right) more slowly than the first. Over 300 s the
+// observer sees the two differ: mirl-star-t-int learns each patroller's transition function
+// from its own steps, and the damaged patroller's left wheel comes out below its right wheel and
+// below the sound patroller's left wheel; with --shared-transitions both get one model. Known
+// Policy knows the damage (LBA 1 on each patroller's own T).
+TEST_F(IrlProgram, PatrolDamagedWheelIsLearnedPerPatroller) {
+  const std::string attempt = "patrol --seed 3 --observe 300 --no-clock --quiet --damaged-wheel 0.5";
+  const nlohmann::json learned = nlohmann::json::parse(Ok(attempt + " --method mirl-star-t-int"));
+  EXPECT_EQ(learned["damaged_left_wheel"].get<double>(), 0.5);
+  const auto p = [&](int agent, int feature) { return learned["feature_probabilities"][agent][feature].get<double>(); };
+  EXPECT_LT(p(1, 0), p(1, 1) - 0.2);  // the damaged patroller: left wheel below its right wheel
+  EXPECT_LT(p(1, 0), p(0, 0) - 0.2);  // and below the sound patroller's left wheel
+  const nlohmann::json shared =
+      nlohmann::json::parse(Ok(attempt + " --method mirl-star-t-int --shared-transitions"));
+  EXPECT_EQ(shared["feature_probabilities"][0], shared["feature_probabilities"][1]);
+  const nlohmann::json sound = nlohmann::json::parse(Ok("patrol --seed 3 --observe 300 --no-clock --quiet --method known-policy"));
+  const nlohmann::json known = nlohmann::json::parse(Ok(attempt + " --method known-policy"));
+  EXPECT_EQ(known["lba_per_patroller"], (std::vector<double>{1.0, 1.0}));
+  EXPECT_TRUE(sound["damaged_left_wheel"].is_null());
+  EXPECT_NE(known["observed_steps"], sound["observed_steps"]);  // the patrollers walk differently
+  ExpectBadInput("patrol --damaged-wheel 0 --method random", "irl: --damaged-wheel 0: a success probability in (0, 1]");
+  ExpectBadInput("patrol --damaged-wheel 1.5 --method random", "irl: --damaged-wheel 1.5: a success probability in (0, 1]");
+  ExpectBadInput("patrol --shared-transitions --method mirl-star-int",
+                 "irl: --shared-transitions: mirl-star-int does not learn the transition function (only mirl-star-t-int)");
+}
+
 // The mIRL* methods' Nelder-Mead search stops after --search-iterations (default 125, section
 // 7.1.5's limit): the same weights with the default given explicitly, others with a limit of 2,
 // and the setting recorded in a trials CSV so that a resumed file keeps it.
@@ -1048,6 +1074,11 @@ TEST_F(IrlProgram, PatrolSearchIterationsLimitTheMirlStarSearch) {
   Ok("patrol --method mirl-star --seed 3 --observe 60 --no-clock --quiet --trials 1 --csv ex/s.csv --search-iterations 2");
   const std::string csv = Slurp(dir_ / "ex" / "s.csv");
   EXPECT_NE(csv.find(",none;search_iterations=2,"), std::string::npos) << csv;
+  ExpectBadInput("patrol --method mirl-star --seed 3 --observe 60 --no-clock --quiet --trials 2 --csv ex/s.csv",
+                 "irl: ex/s.csv:2: written with other settings (small,mirl-star,60.0,0.5,1,60,1.0,1200.0,best,"
+                 "none;search_iterations=2); resume with the same --map, --method, --observe, --observability, "
+                 "--rollouts, --horizon, --cpu-scale, --time-limit, --start, --no-clock, --l2, --search-iterations, "
+                 "--damaged-wheel and --shared-transitions, or write to another file");
   ExpectBadInput("patrol --method random --search-iterations 3",
                  "irl: --search-iterations: random does not use it (only the mIRL* methods)");
   ExpectBadInput("patrol --method hdem-gibbs --search-iterations 3",
@@ -1081,9 +1112,10 @@ TEST_F(IrlProgram, PatrolTrialsAppendOneRowEachAndResume) {
     EXPECT_NE(after.find(tag), std::string::npos) << tag;
   }
   ExpectBadInput("patrol --method random --no-clock --seed 1 --quiet --csv ex/t.csv --trials 2",
-                 "irl: ex/t.csv:2: written with other settings (" + after.substr(after.find('\n') + 1, 60) +
-                     "...); resume with the same --map, --method, --observe, --observability, --rollouts, --horizon, "
-                 "--cpu-scale, --time-limit, --start and --no-clock, or write to another file");
+                 "irl: ex/t.csv:2: written with other settings (small,known-policy,180.0,0.5,16,60,1.0,1200.0,best,none); "
+                 "resume with the same --map, --method, --observe, --observability, --rollouts, --horizon, "
+                 "--cpu-scale, --time-limit, --start, --no-clock, --l2, --search-iterations, --damaged-wheel and "
+                 "--shared-transitions, or write to another file");
   // A row cut off while it was written (no line end) is refused, naming its line.
   {
     std::ofstream cut(dir_ / "ex" / "t.csv", std::ios::app | std::ios::binary);

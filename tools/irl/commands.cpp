@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -1284,7 +1285,9 @@ std::string PatrolSettingsColumns(const PatrolCommandOptions& o) {
          std::to_string(o.rollouts) + "," + std::to_string(o.horizon) + "," + Number(o.cpu_scale) + "," +
          Number(o.time_limit) + "," + o.start + "," + (o.no_clock ? "none" : "measured") +
          (o.l2_given ? ";l2=" + Number(o.l2) : "") +
-         (o.search_iterations_given ? ";search_iterations=" + std::to_string(o.search_iterations) : "");
+         (o.search_iterations_given ? ";search_iterations=" + std::to_string(o.search_iterations) : "") +
+         (o.damaged_wheel_given ? ";damaged_wheel=" + Number(o.damaged_wheel) : "") +
+         (o.shared_transitions ? ";shared_transitions" : "");
 }
 
 std::string PatrolCsvRow(const PatrolCommandOptions& o, std::uint64_t seed, const host::PatrolRunResult& r) {
@@ -1338,10 +1341,14 @@ std::vector<PatrolCsvAttempt> ReadPatrolCsv(const PatrolCommandOptions& o) {
     }
     if (row.empty()) continue;
     if (row.compare(0, settings.size(), settings) != 0) {
-      throw BadInput(o.csv + ":" + std::to_string(line) +
-                     ": written with other settings (" + row.substr(0, std::min<std::size_t>(row.size(), 60)) +
-                     "...); resume with the same --map, --method, --observe, --observability, --rollouts, "
-                     "--horizon, --cpu-scale, --time-limit, --start and --no-clock, or write to another file");
+      // The row's settings: its first ten columns.
+      std::size_t end = 0;
+      for (int c = 0; c < 10 && end != std::string::npos; ++c) end = row.find(',', end == 0 ? 0 : end + 1);
+      const std::string written = row.substr(0, std::min<std::size_t>(end == std::string::npos ? row.size() : end, 200));
+      throw BadInput(o.csv + ":" + std::to_string(line) + ": written with other settings (" + written +
+                     "); resume with the same --map, --method, --observe, --observability, --rollouts, "
+                     "--horizon, --cpu-scale, --time-limit, --start, --no-clock, --l2, --search-iterations, "
+                     "--damaged-wheel and --shared-transitions, or write to another file");
     }
     std::vector<std::string> cells;
     std::size_t k = settings.size();
@@ -1408,6 +1415,8 @@ host::PatrolRunOptions PatrolRun(const PatrolCommandOptions& options, const host
   run.observations = options.observations;
   run.l2 = options.l2;
   run.search_iterations = options.search_iterations;
+  run.damaged_left_wheel = options.damaged_wheel;
+  run.shared_transitions = options.shared_transitions;
   run.start_rule = options.start == "earliest" ? PatrolStartRule::kEarliestPositive : PatrolStartRule::kBestValue;
   return run;
 }
@@ -1454,6 +1463,14 @@ void RunPatrol(const PatrolCommandOptions& given) {
   if (!options.cpu_target.empty()) options.cpu_scale = host::PatrolCpuScale(options.cpu_target, method->method);
   if (options.l2_given && method->method < host::PatrolMethod::kHdemGibbs) {
     throw BadInput("--l2: " + options.method + " does not use it (only the Hidden Data EM methods)");
+  }
+  if (options.damaged_wheel_given && !(options.damaged_wheel > 0.0 && options.damaged_wheel <= 1.0)) {
+    std::ostringstream given;
+    given << options.damaged_wheel;
+    throw BadInput("--damaged-wheel " + given.str() + ": a success probability in (0, 1]");
+  }
+  if (options.shared_transitions && method->method != host::PatrolMethod::kMirlStarTInt) {
+    throw BadInput("--shared-transitions: " + options.method + " does not learn the transition function (only mirl-star-t-int)");
   }
   if (options.search_iterations_given &&
       (method->method < host::PatrolMethod::kMirlStar || method->method >= host::PatrolMethod::kHdemGibbs)) {

@@ -140,6 +140,9 @@ struct PatrolCommandOptions {
   /// --search-iterations, the mIRL* methods (host::PatrolRunOptions::search_iterations)
   int search_iterations = kPatrolMirlStarIterations;
   bool search_iterations_given = false;
+  double damaged_wheel = 0.0;       ///< --damaged-wheel P (host::PatrolRunOptions::damaged_left_wheel)
+  bool damaged_wheel_given = false;
+  bool shared_transitions = false;  ///< --shared-transitions (mirl-star-t-int)
   std::string start = "best";  ///< --start best|earliest
   std::string out;
   int trials = 0;    ///< --trials N: attempts with seeds seed .. seed + N - 1

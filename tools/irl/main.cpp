@@ -297,6 +297,13 @@ int Run(int argc, char** argv) {
                          "Nelder-Mead iterations of the search (default 125, section 7.1.5's limit; 0: only its budget of "
                          "1500 evaluations)")
       ->check(CLI::NonNegativeNumber);
+  patrol_cmd->add_option("--damaged-wheel", patrol.damaged_wheel,
+                         "the second patroller's left wheel succeeds with this probability (section 7.3's damaged "
+                         "wheel); both patrollers' transition functions then come from transition features, sound "
+                         "wheels and navigation 0.98 and the floor 0.99 (without it both walk the map's 92.5 %)");
+  patrol_cmd->add_flag("--shared-transitions", patrol.shared_transitions,
+                       "mirl-star-t-int: learn one transition function from both patrollers' observed steps (as the "
+                       "firmware program does) instead of one per patroller");
   patrol_cmd->add_option("--picture", patrol.picture,
                          "draw the attempt as a PNG: the map, what the observer sees, the last forecast, the "
                          "patrollers' visits and the observer's walk");
@@ -375,6 +382,7 @@ int Run(int argc, char** argv) {
     patrol.seed = irl::tools::ParseSeed(patrol_seed);
     patrol.l2_given = patrol_cmd->count("--l2") > 0;
     patrol.search_iterations_given = patrol_cmd->count("--search-iterations") > 0;
+    patrol.damaged_wheel_given = patrol_cmd->count("--damaged-wheel") > 0;
     irl::tools::ParseCpuScale(patrol_cpu_scale, patrol);
     irl::tools::RunPatrol(patrol);
   }

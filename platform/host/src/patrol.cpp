@@ -33,30 +33,54 @@ void Check(Status status, const char* what) {
   if (status != Status::kOk) throw std::runtime_error(std::string(what) + ": " + StatusMessage(status));
 }
 
-/// The patrollers' transition function learned from what the observer saw (chapter 5), into
-/// `out`: the seen transitions' success rates pooled by the differential-drive mapping's
-/// feature sets give the 4 features' probabilities by the exact program (none seen: 1), the
-/// unintended outcomes choose the error model; `base` gives the map's structure, features,
-/// start and discount. Both patrollers share the model, as the firmware program's does. `out`
-/// has `successors` outcomes per state-action: an error model that needs more (Nearby States
-/// and Uniform, on this map) gives way to the most likely one that fits.
-Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView& base, MdpStorage& out,
-                                std::int32_t successors, PatrolRunResult& result) {
-  auto table = std::make_unique<TransitionFeatures<kPatrolStates, kPatrolActions>>();
+/// The patrol map's transition-feature model: psi and the differential-drive feature sets of
+/// every state-action (PatrolTransitionFeatureTable).
+Status PatrolFeatureModel(TransitionFeatures<kPatrolStates, kPatrolActions>& table) {
   std::vector<std::int32_t> intended(static_cast<std::size_t>(kPatrolStates * kPatrolActions));
   std::vector<std::uint8_t> masks(intended.size());
   IRL_RETURN_IF_ERROR(PatrolTransitionFeatureTable(intended, masks));
-  IRL_RETURN_IF_ERROR(table->Reset(kPatrolStates, kPatrolActions, kPatrolTransitionFeatures));
+  IRL_RETURN_IF_ERROR(table.Reset(kPatrolStates, kPatrolActions, kPatrolTransitionFeatures));
   for (std::int32_t s = 0; s < kPatrolStates; ++s) {
     for (std::int32_t a = 0; a < kPatrolActions; ++a) {
       const auto row = static_cast<std::size_t>(s * kPatrolActions + a);
-      IRL_RETURN_IF_ERROR(table->Set(s, a, intended[row], TransitionFeatureMask{masks[row]}));
+      IRL_RETURN_IF_ERROR(table.Set(s, a, intended[row], TransitionFeatureMask{masks[row]}));
     }
   }
-  std::vector<FeatureConstraint> constraints(intended.size());
+  return Status::kOk;
+}
+
+/// The positions of the map's states, for the Nearby States error model.
+std::vector<double> PatrolPositions() {
+  std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
+  Check(PatrolStatePositions(PatrolOptions{}, xy), "the patrol map's positions");
+  return xy;
+}
+
+/// A patroller's true transition function from its transition features' success
+/// probabilities (left wheel, right wheel, navigation, floor; Eq. 5.1 with the Stop error model
+/// of section 7.3), into `out` (2 outcomes per state-action).
+Status BuildWheelMdp(const MdpView& base, std::span<const double> probabilities, MdpStorage& out) {
+  auto table = std::make_unique<TransitionFeatures<kPatrolStates, kPatrolActions>>();
+  IRL_RETURN_IF_ERROR(PatrolFeatureModel(*table));
+  const std::vector<double> xy = PatrolPositions();
+  return BuildTransitionFunction(base, *table, probabilities, ErrorModel::kStop, StatePositions{xy, kPatrolNearbyRadius},
+                                 base.max_successors(), out);
+}
+
+/// A transition function learned from what the observer saw (chapter 5), into `out`: the seen
+/// transitions' success rates pooled by the differential-drive mapping's feature sets give the
+/// 4 features' probabilities by the exact program (none seen: 1), the unintended outcomes
+/// choose the error model; `base` gives the map's structure, features, start and discount.
+/// `out` has `successors` outcomes per state-action: an error model that needs more (Nearby
+/// States and Uniform, on this map) gives way to the most likely one that fits.
+Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView& base, MdpStorage& out,
+                                std::int32_t successors, std::vector<double>& probabilities, std::string& error_model) {
+  auto table = std::make_unique<TransitionFeatures<kPatrolStates, kPatrolActions>>();
+  IRL_RETURN_IF_ERROR(PatrolFeatureModel(*table));
+  std::vector<FeatureConstraint> constraints(static_cast<std::size_t>(kPatrolStates * kPatrolActions));
   ObservedTransitionCounts counts;
   IRL_RETURN_IF_ERROR(CountFeatureConstraints(*table, observed, constraints, &counts));
-  std::vector<double> probabilities(static_cast<std::size_t>(kPatrolTransitionFeatures), 1.0);
+  probabilities.assign(static_cast<std::size_t>(kPatrolTransitionFeatures), 1.0);
   if (counts.constraints > 0) {
     HostArena memory(ExactFeatureSolverWorkspace::Bytes(kPatrolTransitionFeatures, counts.constraints));
     ExactFeatureSolverWorkspace workspace;
@@ -66,8 +90,7 @@ Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView
         std::span<const FeatureConstraint>(constraints).first(static_cast<std::size_t>(counts.constraints)),
         kPatrolTransitionFeatures, ExactFeatureSolverOptions{}, workspace, probabilities, &summary));
   }
-  std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
-  IRL_RETURN_IF_ERROR(PatrolStatePositions(PatrolOptions{}, xy));
+  const std::vector<double> xy = PatrolPositions();
   const StatePositions positions{xy, kPatrolNearbyRadius};
   ErrorModelSelection selection;
   IRL_RETURN_IF_ERROR(ChooseErrorModel(*table, observed, positions, &selection));
@@ -82,11 +105,30 @@ Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView
     built = BuildTransitionFunction(base, *table, probabilities, static_cast<ErrorModel>(m), positions, successors, out);
     if (built == Status::kCapacityExceeded) continue;
     IRL_RETURN_IF_ERROR(built);
-    result.error_model = ErrorModelName(static_cast<ErrorModel>(m));
+    error_model = ErrorModelName(static_cast<ErrorModel>(m));
     break;
   }
-  IRL_RETURN_IF_ERROR(built);
-  result.feature_probabilities = probabilities;
+  return built;
+}
+
+/// mirl-star-t-int's models, one per patroller: each learned from that patroller's observed
+/// steps, or with `shared` one learned from both patrollers' (as the firmware program does) and
+/// given to each. The learned probabilities and error models go to `result`.
+Status LearnPatrollersTransitions(const TrajectoryStorage& observed, const MdpView& base,
+                                  std::span<const std::unique_ptr<HostMdp>> models, std::int32_t successors, bool shared,
+                                  PatrolRunResult& result) {
+  const auto agents = static_cast<std::int32_t>(models.size());
+  result.feature_probabilities.assign(models.size(), {});
+  result.error_model.assign(models.size(), {});
+  HostTrajectories part(static_cast<std::size_t>(std::max<std::int32_t>(1, observed.size())),
+                        static_cast<std::size_t>(std::max<std::int32_t>(1, observed.total_steps())));
+  for (std::int32_t i = 0; i < agents; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    if (!shared) IRL_RETURN_IF_ERROR(CopyAgentTrajectories(observed, i, part));
+    IRL_RETURN_IF_ERROR(LearnObservedTransitions(shared ? observed : static_cast<const TrajectoryStorage&>(part), base,
+                                                 *models[u], successors, result.feature_probabilities[u],
+                                                 result.error_model[u]));
+  }
   return Status::kOk;
 }
 
@@ -285,6 +327,12 @@ void ValidatePatrolOptions(const PatrolRunOptions& options) {
   }
   if (!(options.l2 >= 0.0) || !std::isfinite(options.l2)) throw std::invalid_argument("--l2: a precision >= 0");
   if (options.search_iterations < 0) throw std::invalid_argument("--search-iterations: 0 or more");
+  if (!(options.damaged_left_wheel >= 0.0 && options.damaged_left_wheel <= 1.0)) {
+    throw std::invalid_argument("--damaged-wheel: a success probability in (0, 1]");
+  }
+  if (options.shared_transitions && options.method != PatrolMethod::kMirlStarTInt) {
+    throw std::invalid_argument("--shared-transitions: only mirl-star-t-int learns the transition function");
+  }
   if (!(options.cpu_scale > 0.0) || !std::isfinite(options.cpu_scale)) {
     throw std::invalid_argument("--cpu-scale: a positive factor");
   }
@@ -308,7 +356,20 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   auto mdp_storage = std::make_unique<PatrolMdp>();
   Check(BuildPatrolMdp(patrol, *mdp_storage), "building the patrol MDP");
   const MdpView mdp = mdp_storage->view();
-  const std::vector<MdpView> mdps(kAgents, mdp);
+  // The patrollers' true transition functions: the map's 92.5 %, or with a damaged wheel both
+  // built from transition features (PatrolRunOptions::damaged_left_wheel), the second
+  // patroller's left wheel the damaged one.
+  std::vector<std::unique_ptr<HostMdp>> wheel_storage;
+  std::vector<MdpView> mdps(kAgents, mdp);
+  if (options.damaged_left_wheel > 0.0) {
+    for (std::int32_t i = 0; i < kAgents; ++i) {
+      std::vector<double> p = {kPatrolSoundWheel, kPatrolSoundWheel, kPatrolSoundWheel, kPatrolSoundFloor};
+      if (i == 1) p[static_cast<std::size_t>(PatrolTransitionFeature::kLeftWheel)] = options.damaged_left_wheel;
+      wheel_storage.push_back(std::make_unique<HostMdp>(mdp.sizes, mdp.discount));
+      Check(BuildWheelMdp(mdp, p, *wheel_storage.back()), "building a patroller's transition function");
+      mdps[static_cast<std::size_t>(i)] = wheel_storage.back()->view();
+    }
+  }
   // The observer's model of the patrollers: their MDP, or under a fixed-T method the same map
   // with the success rate it assumes; it learns and predicts with it.
   PatrolOptions assumed = patrol;
@@ -323,13 +384,23 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   constexpr std::int32_t kLearnedSuccessors = 1 + kPatrolActions;
   MdpSizes learned_sizes = mdp.sizes;
   learned_sizes.successors = kLearnedSuccessors;
-  auto learned_t = std::make_unique<HostMdp>(learns_t ? learned_sizes : MdpSizes{1, 1, 1, 0}, mdp.discount);
+  std::vector<std::unique_ptr<HostMdp>> learned_t;
+  for (std::int32_t i = 0; learns_t && i < kAgents; ++i) {
+    learned_t.push_back(std::make_unique<HostMdp>(learned_sizes, mdp.discount));
+  }
   PatrolRunResult result;
   if (learns_t) {
     const HostTrajectories nothing(kAgents, 1);
-    Check(LearnObservedTransitions(nothing, mdp, *learned_t, kLearnedSuccessors, result), "the observer's model");
+    Check(LearnPatrollersTransitions(nothing, mdp, learned_t, kLearnedSuccessors, options.shared_transitions, result),
+          "the observer's model");
   }
-  const std::vector<MdpView> model_mdps(kAgents, learns_t ? learned_t->view() : model_storage->view());
+  // Known Policy knows the true transition functions too.
+  std::vector<MdpView> model_mdps(kAgents, model_storage->view());
+  for (std::int32_t i = 0; i < kAgents; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    if (learns_t) model_mdps[u] = learned_t[u]->view();
+    if (options.method == PatrolMethod::kKnownPolicy) model_mdps[u] = mdps[u];
+  }
   const PatrolInteraction game;
   const InteractionModel model = game.model(kAgents);
 
@@ -342,13 +413,13 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   Check(vi.Create(truth_memory.arena(), kPatrolStates), "memory");
   std::vector<double> values(kPatrolStates);
   std::vector<std::int32_t> optimal(kPatrolStates);
-  Check(SolveValueIteration(mdp, true_reward, {}, vi, values, optimal, nullptr), "the true policy");
   std::vector<double> true_policy(mdp.sizes.rows());
-  Check(DeterministicToStochastic(mdp, optimal, true_policy), "the true policy");
   std::vector<SamplingWorkspace> truth(kAgents);
-  for (SamplingWorkspace& s : truth) {
-    Check(s.Create(truth_memory.arena(), mdp.sizes), "memory");
-    Check(PrepareSampling(mdp, true_policy, {}, s), "the true policy");
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    Check(SolveValueIteration(mdps[i], true_reward, {}, vi, values, optimal, nullptr), "the true policy");
+    Check(DeterministicToStochastic(mdps[i], optimal, true_policy), "the true policy");
+    Check(truth[i].Create(truth_memory.arena(), mdp.sizes), "memory");
+    Check(PrepareSampling(mdps[i], true_policy, {}, truth[i]), "the true policy");
   }
   MetricsWorkspace metrics;
   Check(metrics.Create(truth_memory.arena(), kPatrolStates, kPatrolActions, PolicyEvaluationMethod::kDense), "memory");
@@ -394,7 +465,10 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
       return LearnByHiddenDataEm(options, model, model_mdps, observed, visible, equilibria, equilibria_count, budget, pool,
                                  learned, result);
     }
-    if (learns_t) IRL_RETURN_IF_ERROR(LearnObservedTransitions(observed, mdp, *learned_t, kLearnedSuccessors, result));
+    if (learns_t) {
+      IRL_RETURN_IF_ERROR(
+          LearnPatrollersTransitions(observed, mdp, learned_t, kLearnedSuccessors, options.shared_transitions, result));
+    }
     MirlStarOptions solver;
     solver.interaction = options.method == PatrolMethod::kMirlStar     ? InteractionHandling::kIgnore
                          : options.method == PatrolMethod::kMirlStarNe ? InteractionHandling::kKnownEquilibrium
@@ -476,7 +550,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
     const std::size_t rows = mdp.sizes.rows();
     for (std::size_t i = 0; i < kAgents; ++i) {
       LearningMetrics m;
-      Check(EvaluateLearnedPolicy(mdp, true_reward, std::span<const double>(workspace.stochastic).subspan(i * rows, rows),
+      Check(EvaluateLearnedPolicy(mdps[i], true_reward, std::span<const double>(workspace.stochastic).subspan(i * rows, rows),
                                   metrics, &m),
             "the learned behaviour accuracy");
       result.lba.push_back(m.lba);
@@ -498,6 +572,8 @@ std::string PatrolResultJson(const PatrolRunOptions& options, const PatrolRunRes
   j["seed"] = options.seed;
   j["observe_seconds"] = options.observe_seconds;
   j["observability"] = options.observability;
+  j["damaged_left_wheel"] =
+      options.damaged_left_wheel > 0.0 ? nlohmann::ordered_json(options.damaged_left_wheel) : nlohmann::ordered_json(nullptr);
   j["goal_reached"] = o.goal_reached;
   j["detected"] = o.detected;
   j["timed_out"] = o.timed_out;

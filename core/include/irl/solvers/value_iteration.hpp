@@ -25,8 +25,9 @@ namespace irl {
 ///    On the patrol map (124 states, tolerance 1e-9) it takes 95 sweeps to Jacobi's 347, each
 ///    dearer (a backup waits for the one before), and solves in about 40 % of the time
 ///    (bench/core/solvers_benchmark.cpp, BM_PatrolValueIteration). The fixed point and the
-///    stopping rule are the same, so the values agree to the tolerance; a greedy choice between
-///    actions whose Q differ by less than that may differ.
+///    stopping rule are the same, so both results lie within discount / (1 - discount) times
+///    the stopping bound of the true values, and of each other within twice that; a greedy
+///    choice between actions whose Q differ by less than that may differ.
 enum class ValueIterationSweep : std::uint8_t { kJacobi, kGaussSeidel };
 
 struct ValueIterationOptions {
@@ -41,7 +42,10 @@ struct ValueIterationOptions {
   Deadline deadline{};
 
   [[nodiscard]] Status Validate() const {
-    return (tolerance >= 0.0 && max_iterations >= 1) ? Status::kOk : Status::kInvalidOptions;
+    return (tolerance >= 0.0 && max_iterations >= 1 &&
+            (sweep == ValueIterationSweep::kJacobi || sweep == ValueIterationSweep::kGaussSeidel))
+               ? Status::kOk
+               : Status::kInvalidOptions;
   }
 };
 
@@ -151,7 +155,8 @@ inline void GreedyPolicy(const MdpView& mdp, const double* reward, const double*
 }  // namespace detail
 
 /// Solves the discounted Bellman equation V(s) = max_a [R(s, a) + discount sum T V] by sweeps
-/// (Jacobi or Gauss-Seidel: options.sweep) from V = 0 (or from `values` when warm-starting), and writes the greedy policy (first
+/// (Jacobi or Gauss-Seidel: options.sweep) from V = 0 (or from `values` when warm-starting), and
+/// writes the greedy policy (first
 /// maximising action). `reward` is R(s, a) row-major (S * A); `values` has S entries, `policy` S
 /// entries or none. Requires discount < 1. Each sweep is O(S A K).
 /// Fails with kInvalidOptions, kInvalidArgument (sizes, or discount >= 1), or kNumericalFailure

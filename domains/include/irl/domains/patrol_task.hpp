@@ -693,6 +693,12 @@ inline constexpr int kPatrolHiddenDataEmIterations = 7;
 /// reaches the goal 3 times under the limit and 4 without, with mean accuracies 0.878 and 0.879.
 /// `irl patrol` and the firmware program share it.
 inline constexpr int kPatrolMirlStarIterations = 125;
+/// The success probability of a sound wheel or of navigation, and of the floor, when the
+/// patrollers' transition functions are built from transition features (R15, a damaged wheel):
+/// Forward then succeeds with 0.98^3 0.99 = 0.93, about the map's 0.925, a turn with
+/// 0.98^2 0.99 = 0.95.
+inline constexpr double kPatrolSoundWheel = 0.98;
+inline constexpr double kPatrolSoundFloor = 0.99;
 inline constexpr int kPatrolHiddenDataEmMultiStepIterations = 3;
 inline constexpr double kPatrolHiddenDataEmL2 = 0.03;
 

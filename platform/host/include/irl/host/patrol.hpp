@@ -132,6 +132,15 @@ struct PatrolRunOptions {
   /// The mIRL* methods: most Nelder-Mead iterations (NelderMeadOptions::max_iterations; 0: only
   /// the evaluation budget); kPatrolMirlStarIterations (domains/patrol_task.hpp) says why 125.
   std::int32_t search_iterations = kPatrolMirlStarIterations;
+  /// Above 0: the patrollers' true transition functions come from transition features (section
+  /// 7.3: left wheel, right wheel, navigation, floor; Eq. 5.1, the Stop error model), sound ones
+  /// kPatrolSoundWheel and kPatrolSoundFloor, and the second patroller's left wheel succeeds with
+  /// this probability (R15's damaged wheel; Known Policy knows it, the other methods do not).
+  /// 0: both walk the map's T, 92.5 % (section 7.2).
+  double damaged_left_wheel = 0.0;
+  /// mirl-star-t-int: learn one transition function from both patrollers' observed steps and
+  /// give it to both (as the firmware program does), not one per patroller.
+  bool shared_transitions = false;
   /// When not empty, a PNG of the attempt is written here (docs/patrol.md: the picture).
   std::string picture;
   /// When not empty, what the observer saw during its observation is written here as a
@@ -153,10 +162,11 @@ struct PatrolRunResult {
   std::vector<std::int32_t> true_equilibrium;
   std::vector<std::int32_t> visible_cells;  ///< hallway cells the observer sees
   std::int32_t observed_steps = 0;          ///< patroller steps seen during the observation
-  /// mirl-star-t-int: the learned transition function's feature probabilities (left wheel,
-  /// right wheel, navigation, floor) and error model at the last decision; empty otherwise.
-  std::vector<double> feature_probabilities;
-  std::string error_model;
+  /// mirl-star-t-int: each patroller's learned transition function at the last decision, its
+  /// features' probabilities (left wheel, right wheel, navigation, floor) and error model;
+  /// empty otherwise.
+  std::vector<std::vector<double>> feature_probabilities;
+  std::vector<std::string> error_model;
   std::int32_t agents = 2;
   std::int32_t features = kPatrolFeatures;
   std::string learner_status = "ok";
