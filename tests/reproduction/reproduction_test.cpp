@@ -827,8 +827,8 @@ TEST(R10InteractingPatrollers, ModellingTheInteractionRaisesLbaAndFindsTheEquili
   // Fig. 7.4: the interaction-aware learner is more accurate, most of all at full observability.
   EXPECT_GT(Mean(weighted), Mean(plain) + 0.1);
   EXPECT_GT(Mean(known), Mean(plain) + 0.1);
-  // Measured: LBA 0.712 (mirl-star), 0.898 (mirl-star-ne), 0.882 (mirl-star-int); the generating
-  // equilibrium (Sidestep, Stop) has the largest omega in two of the three trials (in the third,
+  // Measured: LBA 0.739 (mirl-star), 0.876 (mirl-star-ne), 0.895 (mirl-star-int); the generating
+  // equilibrium (Sidestep, Stop) has the largest omega in two of the three trials (in the first,
   // (Sidestep, Turn around)).
   EXPECT_GE(identified, 2);
 }
@@ -856,7 +856,7 @@ TEST(R11OmegaEntropy, OneEntropyPerIterationBetweenZeroAndLnFive) {
               std::log(5.0));
   // Section 7.1.5 found omega's entropy starts low and rises to a moderate level, not the
   // uniform-first, concentrating-later course the method suggests; so it is here (measured:
-  // 0.047 after the first iteration, 0.674 after the last).
+  // 0.187 after the first iteration, 1.050 after the last).
   EXPECT_GT(Mean(last), Mean(first) + 0.2);
   EXPECT_LT(Mean(last), std::log(5.0) - 0.5);
 }
