@@ -55,6 +55,29 @@ def read(path):
     return rows
 
 
+def flag_pairs(text):
+    """The extra flags of a sweep as (name, value) pairs, a flag without a value paired with ''."""
+    words = (text or "").split()
+    pairs = []
+    for k, w in enumerate(words):
+        if w.startswith("--"):
+            value = words[k + 1] if k + 1 < len(words) and not words[k + 1].startswith("--") else ""
+            pairs.append((w, value))
+    return pairs
+
+
+def label_by_flags(rows):
+    """Appends to each row's method the flags in which the rows differ, so that the same method
+    from two sweeps (say --damaged-wheel 0.5 and 0.98) draws as two."""
+    sets = [dict(flag_pairs(r.get("flags"))) for r in rows]
+    names = sorted({n for s in sets for n in s})
+    differing = [n for n in names if len({s.get(n) for s in sets}) > 1]
+    for r, s in zip(rows, sets):
+        extra = " ".join(("%s %s" % (n[2:], s[n])).strip() if n in s else "no " + n[2:] for n in differing)
+        if extra:
+            r["method"] = "%s (%s)" % (r["method"], extra)
+
+
 def ordered(values):
     seen = []
     for v in values:
@@ -65,14 +88,17 @@ def ordered(values):
 
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("summary", help="the summary.csv patrol_sweep.sh writes")
+    parser.add_argument("summary", nargs="+",
+                        help="the summary CSVs patrol_sweep.sh writes; several are drawn together, each method "
+                             "labelled by the extra flags in which the sweeps differ")
     parser.add_argument("--out", help="the PNG to write (default: beside the summary)")
     parser.add_argument("--title", default="patrol sweep: success rate by method", help="the figure's title")
     parser.add_argument("--note", action="append", default=[], help="a line of settings to print under the axes")
     args = parser.parse_args(argv)
-    out = args.out or os.path.join(os.path.dirname(args.summary) or ".", "success.png")
+    out = args.out or os.path.join(os.path.dirname(args.summary[0]) or ".", "success.png")
     try:
-        rows = read(args.summary)
+        rows = [r for path in args.summary for r in read(path)]
+        label_by_flags(rows)
     except BadInput as e:
         print("plot_patrol_sweep: %s" % e, file=sys.stderr)
         return 2
@@ -125,8 +151,10 @@ def main(argv):
         fig.legend(handles, labels, loc="upper right", fontsize=8)
     attempts = sorted(set(r["attempts"] for r in rows))
     fig.suptitle(args.title, fontsize=10)
+    flags = sorted(set(r.get("flags") or "" for r in rows))
     lines = ["source: %s; attempts per point: %s; random learns nothing, so it has no LBA"
-             % (os.path.basename(args.summary), "/".join(str(a) for a in attempts))] + args.note
+             % (", ".join(os.path.basename(p) for p in args.summary), "/".join(str(a) for a in attempts)),
+             "irl patrol flags: " + " | ".join(f or "(none)" for f in flags)] + args.note
     wrapped = [w for line in lines for w in textwrap.wrap(line, 180)]
     fig.text(0.01, 0.005, "\n".join(wrapped), fontsize=7, color="0.3", ha="left", va="bottom")
     bottom = (0.05 + 0.14 * len(wrapped)) / fig.get_size_inches()[1]

@@ -1047,14 +1047,29 @@ TEST_F(IrlProgram, PatrolDamagedWheelIsLearnedPerPatroller) {
   const auto p = [&](int agent, int feature) { return learned["feature_probabilities"][agent][feature].get<double>(); };
   EXPECT_LT(p(1, 0), p(1, 1) - 0.2);  // the damaged patroller: left wheel below its right wheel
   EXPECT_LT(p(1, 0), p(0, 0) - 0.2);  // and below the sound patroller's left wheel
+  // One model from both patrollers' steps: its left wheel between the two patrollers' own.
   const nlohmann::json shared =
       nlohmann::json::parse(Ok(attempt + " --method mirl-star-t-int --shared-transitions"));
   EXPECT_EQ(shared["feature_probabilities"][0], shared["feature_probabilities"][1]);
-  const nlohmann::json sound = nlohmann::json::parse(Ok("patrol --seed 3 --observe 300 --no-clock --quiet --method known-policy"));
+  const double pooled = shared["feature_probabilities"][0][0].get<double>();
+  EXPECT_GT(pooled, p(1, 0) + 0.01);
+  EXPECT_LT(pooled, p(0, 0) - 0.01);
+  // The damage changes how the patrollers walk: against sound feature-built wheels (0.98), the
+  // same seed's observer sees different steps.
+  const nlohmann::json sound = nlohmann::json::parse(
+      Ok("patrol --seed 3 --observe 300 --no-clock --quiet --damaged-wheel 0.98 --method known-policy"));
   const nlohmann::json known = nlohmann::json::parse(Ok(attempt + " --method known-policy"));
   EXPECT_EQ(known["lba_per_patroller"], (std::vector<double>{1.0, 1.0}));
-  EXPECT_TRUE(sound["damaged_left_wheel"].is_null());
-  EXPECT_NE(known["observed_steps"], sound["observed_steps"]);  // the patrollers walk differently
+  EXPECT_NE(known["observed_steps"], sound["observed_steps"]);
+  const nlohmann::json map_t = nlohmann::json::parse(Ok("patrol --seed 3 --observe 60 --no-clock --quiet --method random"));
+  EXPECT_TRUE(map_t["damaged_left_wheel"].is_null());
+  // A trials file keeps the setting: resuming it without --damaged-wheel is refused.
+  Ok("patrol --method random --seed 3 --no-clock --quiet --trials 1 --csv ex/d.csv --damaged-wheel 0.5");
+  ExpectBadInput("patrol --method random --seed 3 --no-clock --quiet --trials 2 --csv ex/d.csv",
+                 "irl: ex/d.csv:2: written with other settings (small,random,180.0,0.5,1,60,1.0,1200.0,best,"
+                 "none;damaged_wheel=0.5); resume with the same --map, --method, --observe, --observability, "
+                 "--rollouts, --horizon, --cpu-scale, --time-limit, --start, --no-clock, --l2, --search-iterations, "
+                 "--damaged-wheel and --shared-transitions, or write to another file");
   ExpectBadInput("patrol --damaged-wheel 0 --method random", "irl: --damaged-wheel 0: a success probability in (0, 1]");
   ExpectBadInput("patrol --damaged-wheel 1.5 --method random", "irl: --damaged-wheel 1.5: a success probability in (0, 1]");
   ExpectBadInput("patrol --shared-transitions --method mirl-star-int",

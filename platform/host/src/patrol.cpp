@@ -111,23 +111,31 @@ Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView
   return built;
 }
 
-/// mirl-star-t-int's models, one per patroller: each learned from that patroller's observed
-/// steps, or with `shared` one learned from both patrollers' (as the firmware program does) and
-/// given to each. The learned probabilities and error models go to `result`.
+/// mirl-star-t-int's models, one per patroller (`agents` of them): each learned from that
+/// patroller's observed steps into models[i], or with `shared` one learned from both patrollers'
+/// steps (as the firmware program does) into models[0], which every patroller then uses. The
+/// learned probabilities and error models go to `result`, one entry per patroller.
 Status LearnPatrollersTransitions(const TrajectoryStorage& observed, const MdpView& base,
-                                  std::span<const std::unique_ptr<HostMdp>> models, std::int32_t successors, bool shared,
-                                  PatrolRunResult& result) {
-  const auto agents = static_cast<std::int32_t>(models.size());
-  result.feature_probabilities.assign(models.size(), {});
-  result.error_model.assign(models.size(), {});
+                                  std::span<const std::unique_ptr<HostMdp>> models, std::int32_t agents,
+                                  std::int32_t successors, bool shared, PatrolRunResult& result) {
+  const auto width = static_cast<std::size_t>(agents);
+  result.feature_probabilities.assign(width, {});
+  result.error_model.assign(width, {});
+  if (shared) {
+    IRL_RETURN_IF_ERROR(LearnObservedTransitions(observed, base, *models[0], successors, result.feature_probabilities[0],
+                                                 result.error_model[0]));
+    for (std::size_t i = 1; i < width; ++i) {
+      result.feature_probabilities[i] = result.feature_probabilities[0];
+      result.error_model[i] = result.error_model[0];
+    }
+    return Status::kOk;
+  }
   HostTrajectories part(static_cast<std::size_t>(std::max<std::int32_t>(1, observed.size())),
                         static_cast<std::size_t>(std::max<std::int32_t>(1, observed.total_steps())));
-  for (std::int32_t i = 0; i < agents; ++i) {
-    const auto u = static_cast<std::size_t>(i);
-    if (!shared) IRL_RETURN_IF_ERROR(CopyAgentTrajectories(observed, i, part));
-    IRL_RETURN_IF_ERROR(LearnObservedTransitions(shared ? observed : static_cast<const TrajectoryStorage&>(part), base,
-                                                 *models[u], successors, result.feature_probabilities[u],
-                                                 result.error_model[u]));
+  for (std::size_t i = 0; i < width; ++i) {
+    IRL_RETURN_IF_ERROR(CopyAgentTrajectories(observed, static_cast<std::int32_t>(i), part));
+    IRL_RETURN_IF_ERROR(LearnObservedTransitions(part, base, *models[i], successors, result.feature_probabilities[i],
+                                                 result.error_model[i]));
   }
   return Status::kOk;
 }
@@ -328,7 +336,8 @@ void ValidatePatrolOptions(const PatrolRunOptions& options) {
   if (!(options.l2 >= 0.0) || !std::isfinite(options.l2)) throw std::invalid_argument("--l2: a precision >= 0");
   if (options.search_iterations < 0) throw std::invalid_argument("--search-iterations: 0 or more");
   if (!(options.damaged_left_wheel >= 0.0 && options.damaged_left_wheel <= 1.0)) {
-    throw std::invalid_argument("--damaged-wheel: a success probability in (0, 1]");
+    throw std::invalid_argument("--damaged-wheel " + std::to_string(options.damaged_left_wheel) +
+                                ": 0 (no damage) or a success probability in (0, 1]");
   }
   if (options.shared_transitions && options.method != PatrolMethod::kMirlStarTInt) {
     throw std::invalid_argument("--shared-transitions: only mirl-star-t-int learns the transition function");
@@ -384,22 +393,23 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   constexpr std::int32_t kLearnedSuccessors = 1 + kPatrolActions;
   MdpSizes learned_sizes = mdp.sizes;
   learned_sizes.successors = kLearnedSuccessors;
+  // One learned model per patroller, or one for both with --shared-transitions.
   std::vector<std::unique_ptr<HostMdp>> learned_t;
-  for (std::int32_t i = 0; learns_t && i < kAgents; ++i) {
+  for (std::int32_t i = 0; learns_t && i < (options.shared_transitions ? 1 : kAgents); ++i) {
     learned_t.push_back(std::make_unique<HostMdp>(learned_sizes, mdp.discount));
   }
   PatrolRunResult result;
   if (learns_t) {
     const HostTrajectories nothing(kAgents, 1);
-    Check(LearnPatrollersTransitions(nothing, mdp, learned_t, kLearnedSuccessors, options.shared_transitions, result),
+    Check(LearnPatrollersTransitions(nothing, mdp, learned_t, kAgents, kLearnedSuccessors, options.shared_transitions,
+                                     result),
           "the observer's model");
   }
   // Known Policy knows the true transition functions too.
   std::vector<MdpView> model_mdps(kAgents, model_storage->view());
-  for (std::int32_t i = 0; i < kAgents; ++i) {
-    const auto u = static_cast<std::size_t>(i);
-    if (learns_t) model_mdps[u] = learned_t[u]->view();
-    if (options.method == PatrolMethod::kKnownPolicy) model_mdps[u] = mdps[u];
+  for (std::size_t i = 0; i < model_mdps.size(); ++i) {
+    if (learns_t) model_mdps[i] = learned_t[std::min(i, learned_t.size() - 1)]->view();
+    if (options.method == PatrolMethod::kKnownPolicy) model_mdps[i] = mdps[i];
   }
   const PatrolInteraction game;
   const InteractionModel model = game.model(kAgents);
@@ -466,8 +476,8 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
                                  learned, result);
     }
     if (learns_t) {
-      IRL_RETURN_IF_ERROR(
-          LearnPatrollersTransitions(observed, mdp, learned_t, kLearnedSuccessors, options.shared_transitions, result));
+      IRL_RETURN_IF_ERROR(LearnPatrollersTransitions(observed, mdp, learned_t, kAgents, kLearnedSuccessors,
+                                                     options.shared_transitions, result));
     }
     MirlStarOptions solver;
     solver.interaction = options.method == PatrolMethod::kMirlStar     ? InteractionHandling::kIgnore
