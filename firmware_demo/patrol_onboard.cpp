@@ -81,7 +81,7 @@ constexpr std::size_t kMirlStarBytes = MirlStarWorkspace::Bytes(kAgentSizes, kLe
 constexpr std::size_t kHiddenDataEmBytes = MultiHiddenDataEmWorkspace::Bytes(kAgentSizes, kHiddenDataEmCapacity);
 constexpr std::size_t kLearnerBytes = kMirlStarBytes > kHiddenDataEmBytes ? kMirlStarBytes : kHiddenDataEmBytes;
 constexpr std::size_t kObserverBytes = PatrolObserverWorkspace::Bytes(kSizes, kAgents, kMap, kHorizon);
-constexpr std::size_t kDynamicsBytes = ExactFeatureSolverWorkspace::Bytes(kTransitionFeatures, kMaxConstraints);
+constexpr std::size_t kDynamicsBytes = PatrolDynamicsBytes(kMaxConstraints);
 
 /// The RAM budget of the whole image (data, bss and stack) is 256 KiB; the workspaces must leave
 /// room in it for the stack and the rest of the program. The model is constant (flash).
@@ -99,8 +99,6 @@ FixedArena<kLearnerBytes> g_learner_memory;
 FixedArena<kObserverBytes> g_observer_memory;
 FixedArena<kDynamicsBytes> g_dynamics_memory;
 TransitionFeatures<kPatrolStates, kPatrolActions> g_transition_model;
-std::int32_t g_intended[kStates * kPatrolActions];
-std::uint8_t g_feature_masks[kStates * kPatrolActions];
 double g_state_xy[2 * kStates];
 FeatureConstraint g_constraints[kMaxConstraints];
 double g_feature_probabilities[kTransitionFeatures];
@@ -314,34 +312,20 @@ bool PredictAndPlan(const InteractionModel& model, std::span<const MdpView> mdps
   return true;
 }
 
-/// The patrollers' transition function learned from the log (chapter 5): the observed success
-/// rates of the state-actions seen with their next state, pooled by feature set, give the
-/// features' success probabilities by the exact program (section 5.2.2), and the unintended
-/// outcomes choose the error model (Eq. 5.5). Both patrollers share one model.
+/// The patrollers' transition function learned from the log (chapter 5, LearnPatrolDynamics):
+/// the observed success rates of the state-actions seen with their next state, pooled by
+/// feature set, give the features' success probabilities by the exact program (section 5.2.2),
+/// and the unintended outcomes choose the error model (Eq. 5.5). Both patrollers share one
+/// model, as `irl patrol --method mirl-star-t-int --shared-transitions` learns it.
 bool LearnDynamics(Report& r) {
-  IRL_FIRMWARE_STEP(r, "transition features", PatrolTransitionFeatureTable(g_intended, g_feature_masks));
-  IRL_FIRMWARE_STEP(r, "transition features", g_transition_model.Reset(kPatrolStates, kPatrolActions, kTransitionFeatures));
-  for (std::int32_t s = 0; s < kPatrolStates; ++s) {
-    for (std::int32_t a = 0; a < kPatrolActions; ++a) {
-      const auto row = static_cast<std::size_t>(s * kPatrolActions + a);
-      IRL_FIRMWARE_STEP(r, "transition features",
-                        g_transition_model.Set(s, a, g_intended[row], TransitionFeatureMask{g_feature_masks[row]}));
-    }
-  }
-  IRL_FIRMWARE_STEP(r, "transition counts",
-                    CountFeatureConstraints(g_transition_model, g_observed, g_constraints, &r.transitions));
-  ExactFeatureSolverWorkspace workspace;
-  IRL_FIRMWARE_STEP(r, "dynamics memory",
-                    workspace.Create(g_dynamics_memory.arena(), kTransitionFeatures, r.transitions.constraints));
-  for (double& p : g_feature_probabilities) p = 1.0;
-  IRL_FIRMWARE_STEP(r, "exact feature program",
-                    SolveFeatureProbabilitiesExact(
-                        std::span<const FeatureConstraint>(g_constraints, static_cast<std::size_t>(r.transitions.constraints)),
-                        kTransitionFeatures, ExactFeatureSolverOptions{}, workspace, g_feature_probabilities,
-                        &r.feature_solve));
-  IRL_FIRMWARE_STEP(r, "positions", PatrolStatePositions(PatrolOptions{}, g_state_xy));
-  const StatePositions positions{g_state_xy, kPatrolNearbyRadius};
-  IRL_FIRMWARE_STEP(r, "error models", ChooseErrorModel(g_transition_model, g_observed, positions, &r.error_model));
+  IRL_FIRMWARE_STEP(r, "transition features", BuildPatrolTransitionModel(g_transition_model));
+  PatrolDynamicsEstimate estimate;
+  IRL_FIRMWARE_STEP(r, "transition learning",
+                    LearnPatrolDynamics(g_transition_model, g_observed, g_constraints, g_dynamics_memory.arena(),
+                                        g_state_xy, g_feature_probabilities, &estimate));
+  r.transitions = estimate.counts;
+  r.feature_solve = estimate.solve;
+  r.error_model = estimate.error_model;
   return true;
 }
 

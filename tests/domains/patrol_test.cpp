@@ -1,4 +1,5 @@
 #include "irl/domains/patrol.hpp"
+#include "irl/domains/patrol_dynamics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -526,6 +527,56 @@ TEST(PatrolDomain, RejectsBadOptionsAndSmallStorage) {
   EXPECT_EQ(BuildPatrolMdp(PatrolOptions{}, *small), Status::kCapacityExceeded);
   auto one_slot = std::make_unique<FixedMdp<124, 4, 1, 16>>();
   EXPECT_EQ(BuildPatrolMdp(PatrolOptions{}, *one_slot), Status::kCapacityExceeded);
+}
+
+
+// LearnPatrolDynamics, the transition learner irl patrol and the firmware share, on a hand-made
+// log: at a hallway state A the patroller turns Right twice, the first turn failing (it stays:
+// the Stop error model), turns Left back, and moves Forward twice, the first move failing. Right
+// and Forward, the two sets with the left wheel, each succeed once in two; Left, the one with
+// the right wheel and not the left, succeeds. So the left wheel is learned at about 0.5, the
+// right wheel at 1, and Stop is the likeliest error model.
+TEST(PatrolDynamics, LearnsAWeakLeftWheelFromTheFailuresOfTheSetsThatUseIt) {
+  std::int32_t a = 0;
+  while (PatrolIntendedNext(a, PatrolAction::kForward) == a) ++a;
+  const std::int32_t b = PatrolIntendedNext(a, PatrolAction::kRight);
+  ASSERT_EQ(PatrolIntendedNext(b, PatrolAction::kLeft), a);
+  const std::int32_t c = PatrolIntendedNext(a, PatrolAction::kForward);
+  FixedTrajectories<1, 8> log;
+  ASSERT_EQ(log.Begin(0), Status::kOk);
+  const auto right = static_cast<std::int32_t>(PatrolAction::kRight);
+  const auto left = static_cast<std::int32_t>(PatrolAction::kLeft);
+  const auto forward = static_cast<std::int32_t>(PatrolAction::kForward);
+  for (const Step x : {Step{a, right}, Step{a, right}, Step{b, left}, Step{a, forward}, Step{a, forward}, Step{c, forward}}) {
+    ASSERT_EQ(log.Append(x), Status::kOk);
+  }
+  auto table = std::make_unique<TransitionFeatures<kPatrolStates, kPatrolActions>>();
+  ASSERT_EQ(BuildPatrolTransitionModel(*table), Status::kOk);
+  std::array<FeatureConstraint, kPatrolActions> constraints{};
+  std::vector<std::byte> memory(PatrolDynamicsBytes(kPatrolActions));
+  Arena arena(memory.data(), memory.size());
+  std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
+  std::vector<double> p(kPatrolTransitionFeatures);
+  PatrolDynamicsEstimate estimate;
+  ASSERT_EQ(LearnPatrolDynamics(*table, log, constraints, arena, xy, p, &estimate), Status::kOk);
+  EXPECT_EQ(estimate.counts.transitions, 5);
+  EXPECT_EQ(estimate.counts.successes, 3);
+  EXPECT_EQ(estimate.counts.constraints, 3);
+  EXPECT_NEAR(p[static_cast<std::size_t>(PatrolTransitionFeature::kLeftWheel)], 0.5, 0.05);
+  EXPECT_NEAR(p[static_cast<std::size_t>(PatrolTransitionFeature::kRightWheel)], 1.0, 0.05);
+  EXPECT_EQ(estimate.error_model.best, ErrorModel::kStop);
+
+  // Nothing seen: every probability 1 and no constraint.
+  FixedTrajectories<1, 8> empty;
+  ASSERT_EQ(LearnPatrolDynamics(*table, empty, constraints, arena, xy, p, &estimate), Status::kOk);
+  EXPECT_EQ(estimate.counts.constraints, 0);
+  for (const double x : p) EXPECT_EQ(x, 1.0);
+  // Too small a constraint buffer, and wrong sizes, are refused.
+  std::array<FeatureConstraint, 1> one{};
+  EXPECT_EQ(LearnPatrolDynamics(*table, log, one, arena, xy, p, &estimate), Status::kCapacityExceeded);
+  std::vector<double> three(3);
+  EXPECT_EQ(LearnPatrolDynamics(*table, log, constraints, arena, xy, three, &estimate), Status::kInvalidArgument);
+  EXPECT_EQ(LearnPatrolDynamics(*table, log, constraints, arena, xy, p, nullptr), Status::kInvalidArgument);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "irl/domains/patrol_dynamics.hpp"
 #include "irl/dynamics/error_models.hpp"
 #include "irl/dynamics/exact_feature_solver.hpp"
 #include "irl/dynamics/transition_features.hpp"
@@ -33,67 +34,36 @@ void Check(Status status, const char* what) {
   if (status != Status::kOk) throw std::runtime_error(std::string(what) + ": " + StatusMessage(status));
 }
 
-/// The patrol map's transition-feature model: psi and the differential-drive feature sets of
-/// every state-action (PatrolTransitionFeatureTable).
-Status PatrolFeatureModel(TransitionFeatures<kPatrolStates, kPatrolActions>& table) {
-  std::vector<std::int32_t> intended(static_cast<std::size_t>(kPatrolStates * kPatrolActions));
-  std::vector<std::uint8_t> masks(intended.size());
-  IRL_RETURN_IF_ERROR(PatrolTransitionFeatureTable(intended, masks));
-  IRL_RETURN_IF_ERROR(table.Reset(kPatrolStates, kPatrolActions, kPatrolTransitionFeatures));
-  for (std::int32_t s = 0; s < kPatrolStates; ++s) {
-    for (std::int32_t a = 0; a < kPatrolActions; ++a) {
-      const auto row = static_cast<std::size_t>(s * kPatrolActions + a);
-      IRL_RETURN_IF_ERROR(table.Set(s, a, intended[row], TransitionFeatureMask{masks[row]}));
-    }
-  }
-  return Status::kOk;
-}
-
-/// The positions of the map's states, for the Nearby States error model.
-std::vector<double> PatrolPositions() {
-  std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
-  Check(PatrolStatePositions(PatrolOptions{}, xy), "the patrol map's positions");
-  return xy;
-}
-
 /// A patroller's true transition function from its transition features' success
 /// probabilities (left wheel, right wheel, navigation, floor; Eq. 5.1 with the Stop error model
 /// of section 7.3), into `out` (2 outcomes per state-action).
 Status BuildWheelMdp(const MdpView& base, std::span<const double> probabilities, MdpStorage& out) {
   auto table = std::make_unique<TransitionFeatures<kPatrolStates, kPatrolActions>>();
-  IRL_RETURN_IF_ERROR(PatrolFeatureModel(*table));
-  const std::vector<double> xy = PatrolPositions();
+  IRL_RETURN_IF_ERROR(BuildPatrolTransitionModel(*table));
+  std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
+  IRL_RETURN_IF_ERROR(PatrolStatePositions(PatrolOptions{}, xy));
   return BuildTransitionFunction(base, *table, probabilities, ErrorModel::kStop, StatePositions{xy, kPatrolNearbyRadius},
                                  base.max_successors(), out);
 }
 
-/// A transition function learned from what the observer saw (chapter 5), into `out`: the seen
-/// transitions' success rates pooled by the differential-drive mapping's feature sets give the
-/// 4 features' probabilities by the exact program (none seen: 1), the unintended outcomes
-/// choose the error model; `base` gives the map's structure, features, start and discount.
-/// `out` has `successors` outcomes per state-action: an error model that needs more (Nearby
-/// States and Uniform, on this map) gives way to the most likely one that fits.
+/// A transition function learned from what the observer saw (LearnPatrolDynamics, the firmware
+/// program's learner), into `out`; `base` gives the map's structure, features, start and
+/// discount. `out` has `successors` outcomes per state-action: an error model that needs more
+/// (Nearby States and Uniform, on this map) gives way to the most likely one that fits.
 Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView& base, MdpStorage& out,
                                 std::int32_t successors, std::vector<double>& probabilities, std::string& error_model) {
   auto table = std::make_unique<TransitionFeatures<kPatrolStates, kPatrolActions>>();
-  IRL_RETURN_IF_ERROR(PatrolFeatureModel(*table));
-  std::vector<FeatureConstraint> constraints(static_cast<std::size_t>(kPatrolStates * kPatrolActions));
-  ObservedTransitionCounts counts;
-  IRL_RETURN_IF_ERROR(CountFeatureConstraints(*table, observed, constraints, &counts));
+  IRL_RETURN_IF_ERROR(BuildPatrolTransitionModel(*table));
+  // The differential-drive mapping pools every transition into one of at most 4 feature sets.
+  constexpr std::int32_t kConstraints = kPatrolActions;
+  std::array<FeatureConstraint, kConstraints> constraints{};
+  HostArena memory(PatrolDynamicsBytes(kConstraints));
+  std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
   probabilities.assign(static_cast<std::size_t>(kPatrolTransitionFeatures), 1.0);
-  if (counts.constraints > 0) {
-    HostArena memory(ExactFeatureSolverWorkspace::Bytes(kPatrolTransitionFeatures, counts.constraints));
-    ExactFeatureSolverWorkspace workspace;
-    IRL_RETURN_IF_ERROR(workspace.Create(memory.arena(), kPatrolTransitionFeatures, counts.constraints));
-    FeatureProbabilitySummary summary;
-    IRL_RETURN_IF_ERROR(SolveFeatureProbabilitiesExact(
-        std::span<const FeatureConstraint>(constraints).first(static_cast<std::size_t>(counts.constraints)),
-        kPatrolTransitionFeatures, ExactFeatureSolverOptions{}, workspace, probabilities, &summary));
-  }
-  const std::vector<double> xy = PatrolPositions();
+  PatrolDynamicsEstimate estimate;
+  IRL_RETURN_IF_ERROR(LearnPatrolDynamics(*table, observed, constraints, memory.arena(), xy, probabilities, &estimate));
   const StatePositions positions{xy, kPatrolNearbyRadius};
-  ErrorModelSelection selection;
-  IRL_RETURN_IF_ERROR(ChooseErrorModel(*table, observed, positions, &selection));
+  const ErrorModelSelection& selection = estimate.error_model;
   // The models by likelihood, ties in ChooseErrorModel's order (Stop first).
   std::array<int, kErrorModelCount> order{};
   for (int m = 0; m < kErrorModelCount; ++m) order[static_cast<std::size_t>(m)] = m;

@@ -7,5 +7,6 @@
 #include "irl/domains/ball_sorting.hpp"
 #include "irl/domains/fugitive.hpp"
 #include "irl/domains/patrol.hpp"
+#include "irl/domains/patrol_dynamics.hpp"
 #include "irl/domains/patrol_task.hpp"
 #include "irl/domains/random_mdp.hpp"
