@@ -280,6 +280,33 @@ struct JointAgents {
   std::span<const std::int32_t> profile{};        ///< each agent's strategy
 };
 
+namespace detail {
+
+/// Agent i's action at this step of a joint simulation: its strategy's while it interacts
+/// (strategy `strategy`), else drawn from its policy. Draws nothing while interacting.
+inline std::int32_t JointAgentAction(const InteractionModel& model, const MdpView& mdp, const SamplingWorkspace& sampler,
+                                     std::int32_t strategy, const JointState& x, std::size_t i, Rng& rng) {
+  return x.interaction_step[i] >= 0 ? model.Action(strategy, x.interaction_step[i])
+                                    : SampleAction(mdp, sampler, x.state[i], rng);
+}
+
+/// Moves agent i after it took `action`: records where it was, then draws its next state, during
+/// an interaction only when the completion draw (threshold `complete`, BernoulliThreshold of
+/// iota) succeeds, and advances the interaction, which ends after `model.length` steps.
+inline void MoveJointAgent(const InteractionModel& model, const MdpView& mdp, const SamplingWorkspace& sampler,
+                           std::uint32_t complete, std::int32_t action, JointState& x, std::size_t i, Rng& rng) {
+  const std::int32_t s = x.state[i];
+  x.before[i] = s;
+  if (x.interaction_step[i] >= 0) {
+    if ((rng.NextU32() >> 1) < complete) x.state[i] = SampleNext(mdp, sampler, s, action, rng);
+    if (++x.interaction_step[i] >= model.length) x.interaction_step[i] = -1;
+  } else {
+    x.state[i] = SampleNext(mdp, sampler, s, action, rng);
+  }
+}
+
+}  // namespace detail
+
 /// Runs one joint episode: agent i starts in start[i] (kHidden: drawn from its sampler's start
 /// distribution) and takes at most steps[i] steps, ending early after a step in a terminal state.
 /// At each step t the interactions are started, then for each agent in index order: its action is
@@ -320,25 +347,18 @@ template <class Visit>
     StartInteractions(model, x);
     for (int i = 0; i < n; ++i) {
       if (!x.active[i]) continue;
-      const MdpView& mdp = agents.mdps[static_cast<std::size_t>(i)];
-      const SamplingWorkspace& sampler = agents.samplers[static_cast<std::size_t>(i)];
+      const auto u = static_cast<std::size_t>(i);
+      const MdpView& mdp = agents.mdps[u];
+      const SamplingWorkspace& sampler = agents.samplers[u];
       const std::int32_t s = x.state[i];
-      const bool interacting = x.interaction_step[i] >= 0;
-      const std::int32_t a = interacting ? model.Action(agents.profile[static_cast<std::size_t>(i)], x.interaction_step[i])
-                                         : detail::SampleAction(mdp, sampler, s, rng);
-      visit(i, t, Step{s, a}, interacting);
-      x.before[i] = s;
-      if (mdp.IsTerminal(s) || t + 1 >= steps[static_cast<std::size_t>(i)]) {
+      const std::int32_t a = detail::JointAgentAction(model, mdp, sampler, agents.profile[u], x, u, rng);
+      visit(i, t, Step{s, a}, x.interaction_step[i] >= 0);
+      if (mdp.IsTerminal(s) || t + 1 >= steps[u]) {
+        x.before[i] = s;
         x.active[i] = false;
         continue;
       }
-      if (interacting) {
-        const bool moves = (rng.NextU32() >> 1) < complete;
-        if (moves) x.state[i] = detail::SampleNext(mdp, sampler, s, a, rng);
-        if (++x.interaction_step[i] >= model.length) x.interaction_step[i] = -1;
-      } else {
-        x.state[i] = detail::SampleNext(mdp, sampler, s, a, rng);
-      }
+      detail::MoveJointAgent(model, mdp, sampler, complete, a, x, u, rng);
     }
   }
   return Status::kOk;

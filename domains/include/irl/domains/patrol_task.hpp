@@ -494,19 +494,10 @@ struct PatrolForecast {
       if (interactions) StartInteractions(model, x);
       for (std::size_t i = 0; i < width; ++i) {
         if (!x.active[i]) continue;
-        const MdpView& mdp = agents.mdps[i];
-        const SamplingWorkspace& sampler = agents.samplers[i];
-        const std::int32_t s = x.state[i];
-        const bool interacting = x.interaction_step[i] >= 0;
-        const std::int32_t a =
-            interacting ? model.Action(profile[i], x.interaction_step[i]) : detail::SampleAction(mdp, sampler, s, rng);
-        x.before[i] = s;
-        if (interacting) {
-          if ((rng.NextU32() >> 1) < complete) x.state[i] = detail::SampleNext(mdp, sampler, s, a, rng);
-          if (++x.interaction_step[i] >= model.length) x.interaction_step[i] = -1;
-        } else {
-          x.state[i] = detail::SampleNext(mdp, sampler, s, a, rng);
-        }
+        // Without interactions there may be no profile; no agent then interacts.
+        const std::int32_t strategy = profile != nullptr ? profile[i] : 0;
+        const std::int32_t a = detail::JointAgentAction(model, agents.mdps[i], agents.samplers[i], strategy, x, i, rng);
+        detail::MoveJointAgent(model, agents.mdps[i], agents.samplers[i], complete, a, x, i, rng);
       }
     }
   }
