@@ -1086,6 +1086,10 @@ TEST_F(IrlProgram, PatrolSearchIterationsLimitTheMirlStarSearch) {
   const nlohmann::json short_search = nlohmann::json::parse(Ok(attempt + " --search-iterations 2"));
   EXPECT_EQ(by_default["weights"], explicit_limit["weights"]);
   EXPECT_NE(by_default["weights"], short_search["weights"]);
+  // 0: no iteration limit, only the budget of evaluations. This attempt's search converges
+  // before 125 iterations, so it ends where the default does.
+  const nlohmann::json budget_only = nlohmann::json::parse(Ok(attempt + " --search-iterations 0"));
+  EXPECT_EQ(budget_only["weights"], by_default["weights"]);
   Ok("patrol --method mirl-star --seed 3 --observe 60 --no-clock --quiet --trials 1 --csv ex/s.csv --search-iterations 2");
   const std::string csv = Slurp(dir_ / "ex" / "s.csv");
   EXPECT_NE(csv.find(",none;search_iterations=2,"), std::string::npos) << csv;

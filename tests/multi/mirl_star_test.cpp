@@ -91,6 +91,15 @@ std::unique_ptr<JointSet> Demonstrations(const CorridorWorld& world, std::int32_
   return set;
 }
 
+// The learners' value iteration sweeps Gauss-Seidel by default (the patrol map's decisions rely on
+// it for their time), to the tolerance the Q - V objective needs.
+TEST(MirlStarOptions, SolveTheirMdpsByGaussSeidelSweepsByDefault) {
+  const MirlStarOptions options;
+  EXPECT_EQ(options.value_iteration.sweep, ValueIterationSweep::kGaussSeidel);
+  EXPECT_EQ(options.value_iteration.tolerance, 1e-9);
+  EXPECT_EQ(ValueIterationOptions{}.sweep, ValueIterationSweep::kJacobi);
+}
+
 TEST(MirlStarInt, IdentifiesTheGeneratingEquilibrium) {
   CorridorWorld world;
   ASSERT_TRUE(world.ok);
