@@ -50,6 +50,7 @@ def read(path):
                 r[c] = float(r[c])
             for c in ("attempts", "goal_reached", "detected", "timed_out"):
                 r[c] = int(r[c])
+            r["mean_lba"] = float(r["mean_lba"]) if r["mean_lba"] else float("nan")
         except ValueError:
             raise BadInput("%s:%d: a number is not a number" % (path, line))
     return rows
@@ -113,7 +114,6 @@ def main(argv):
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for r in rows:
         r["timed_out_share"] = r["timed_out"] / r["attempts"] if r["attempts"] else float("nan")
-        r["mean_lba"] = float(r["mean_lba"]) if r["mean_lba"] not in ("", None) else float("nan")
     for column, level in enumerate(levels):
         for row, (value, label) in enumerate(panels):
             ax = axes[row][column]

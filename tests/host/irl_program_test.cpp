@@ -1059,6 +1059,9 @@ TEST_F(IrlProgram, PatrolDamagedWheelIsLearnedPerPatroller) {
   const nlohmann::json sound = nlohmann::json::parse(
       Ok("patrol --seed 3 --observe 300 --no-clock --quiet --damaged-wheel 0.98 --method known-policy"));
   const nlohmann::json known = nlohmann::json::parse(Ok(attempt + " --method known-policy"));
+  // Known Policy predicts each patroller with its own T: the damaged one's optimal policy differs
+  // from the map's in 14 of the 124 states, and predicted with the map's T it would score an LBA
+  // of 0.887, not 1.
   EXPECT_EQ(known["lba_per_patroller"], (std::vector<double>{1.0, 1.0}));
   EXPECT_NE(known["observed_steps"], sound["observed_steps"]);
   const nlohmann::json map_t = nlohmann::json::parse(Ok("patrol --seed 3 --observe 60 --no-clock --quiet --method random"));

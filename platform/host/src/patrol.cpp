@@ -59,7 +59,7 @@ Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView
   std::array<FeatureConstraint, kConstraints> constraints{};
   HostArena memory(PatrolDynamicsBytes(kConstraints));
   std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
-  probabilities.assign(static_cast<std::size_t>(kPatrolTransitionFeatures), 1.0);
+  probabilities.resize(static_cast<std::size_t>(kPatrolTransitionFeatures));  // LearnPatrolDynamics fills it
   PatrolDynamicsEstimate estimate;
   IRL_RETURN_IF_ERROR(LearnPatrolDynamics(*table, observed, constraints, memory.arena(), xy, probabilities, &estimate));
   const StatePositions positions{xy, kPatrolNearbyRadius};

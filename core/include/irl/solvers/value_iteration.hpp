@@ -90,40 +90,24 @@ inline double BestBackup(const MdpView& mdp, const double* reward, const double*
   return best;
 }
 
-/// One Jacobi sweep V_out = max_a Q(s, a); returns max_s |V_out - V_in| and max_s |V_out|.
+/// One sweep V_out(s) = max_a Q(s, a) over the states in index order (`forward`) or in reverse;
+/// returns max_s |V_out(s) - V_in(s)| and max_s |V_out|. With v_out distinct from v_in it is a
+/// Jacobi sweep; with v_out == v_in it updates in place, each backup reading the values this
+/// sweep already wrote (Gauss-Seidel).
 template <int kSlots>
-inline void HardSweep(const MdpView& mdp, const double* reward, const double* v_in, double* v_out,
+inline void HardSweep(const MdpView& mdp, const double* reward, const double* v_in, double* v_out, bool forward,
                       double* max_change, double* max_abs) {
   double change = 0.0;
   double largest = 0.0;
-  for (std::int32_t s = 0; s < mdp.num_states(); ++s) {
+  const std::int32_t states = mdp.num_states();
+  for (std::int32_t k = 0; k < states; ++k) {
+    const std::int32_t s = forward ? k : states - 1 - k;
     const double best = BestBackup<kSlots>(mdp, reward, v_in, s);
     const double diff = Abs(best - v_in[s]);
     change = !(diff <= change) ? diff : change;  // a NaN difference wins, so it is caught
     const double magnitude = Abs(best);
     largest = magnitude > largest ? magnitude : largest;
     v_out[s] = best;
-  }
-  *max_change = change;
-  *max_abs = largest;
-}
-
-/// One Gauss-Seidel sweep in place, in index order (`forward`) or in reverse; returns the
-/// largest change of a state's value and max_s |V|.
-template <int kSlots>
-inline void GaussSeidelSweep(const MdpView& mdp, const double* reward, double* v, bool forward,
-                             double* max_change, double* max_abs) {
-  double change = 0.0;
-  double largest = 0.0;
-  const std::int32_t states = mdp.num_states();
-  for (std::int32_t k = 0; k < states; ++k) {
-    const std::int32_t s = forward ? k : states - 1 - k;
-    const double best = BestBackup<kSlots>(mdp, reward, v, s);
-    const double diff = Abs(best - v[s]);
-    change = !(diff <= change) ? diff : change;
-    const double magnitude = Abs(best);
-    largest = magnitude > largest ? magnitude : largest;
-    v[s] = best;
   }
   *max_change = change;
   *max_abs = largest;
@@ -156,9 +140,8 @@ inline void GreedyPolicy(const MdpView& mdp, const double* reward, const double*
 
 /// Solves the discounted Bellman equation V(s) = max_a [R(s, a) + discount sum T V] by sweeps
 /// (Jacobi or Gauss-Seidel: options.sweep) from V = 0 (or from `values` when warm-starting), and
-/// writes the greedy policy (first
-/// maximising action). `reward` is R(s, a) row-major (S * A); `values` has S entries, `policy` S
-/// entries or none. Requires discount < 1. Each sweep is O(S A K).
+/// writes the greedy policy (first maximising action). `reward` is R(s, a) row-major (S * A);
+/// `values` has S entries, `policy` S entries or none. Requires discount < 1. Each sweep is O(S A K).
 /// Fails with kInvalidOptions, kInvalidArgument (sizes, or discount >= 1), or kNumericalFailure
 /// if a value becomes NaN or infinite.
 [[nodiscard]] inline Status SolveValueIteration(const MdpView& mdp, std::span<const double> reward,
@@ -193,9 +176,9 @@ inline void GreedyPolicy(const MdpView& mdp, const double* reward, const double*
       double change = 0.0;
       double largest = 0.0;
       if (options.sweep == ValueIterationSweep::kGaussSeidel) {
-        detail::GaussSeidelSweep<kSlots>(mdp, reward.data(), current, it % 2 == 0, &change, &largest);
+        detail::HardSweep<kSlots>(mdp, reward.data(), current, current, it % 2 == 0, &change, &largest);
       } else {
-        detail::HardSweep<kSlots>(mdp, reward.data(), current, scratch, &change, &largest);
+        detail::HardSweep<kSlots>(mdp, reward.data(), current, scratch, true, &change, &largest);
         double* t = current;
         current = scratch;
         scratch = t;
@@ -244,7 +227,7 @@ inline void GreedyPolicy(const MdpView& mdp, const double* reward, const double*
                          policy.subspan(static_cast<std::size_t>(t) * states, states));
     double change = 0.0;
     double largest = 0.0;
-    detail::HardSweep<0>(mdp, reward.data(), values.data(), workspace.next_values.data(), &change,
+    detail::HardSweep<0>(mdp, reward.data(), values.data(), workspace.next_values.data(), true, &change,
                          &largest);
     for (std::size_t s = 0; s < states; ++s) values[s] = workspace.next_values[s];
     if (!IsFinite(largest)) return Status::kNumericalFailure;
