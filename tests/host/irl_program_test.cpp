@@ -957,6 +957,98 @@ TEST_F(IrlProgram, PatrolLearnedTMethodLearnsTheTransitionFunctionFirst) {
   EXPECT_NE(learned["weights"], known["weights"]);
 }
 
+// DBN_EM (section 7.3.1) learns each patroller's T(s, a, s') as a table, with no transition
+// features. With every step seen its table is the seen frequencies: EM stops at its second
+// iteration, and the log likelihood it reports is that of the counts in the observations file
+// under them, log(1/124) for the first state (the uniform start) plus the sum of n log(n / N)
+// over the seen outcomes of each seen state-action. With half the hallway hidden, EM iterates
+// over the hidden steps, and fewer state-actions are seen.
+TEST_F(IrlProgram, PatrolDbnEmLearnsATableFromTheObservedSteps) {
+  const auto run = [&](const std::string& level) {
+    return nlohmann::json::parse(Ok("patrol --method dbn-em --seed 3 --observe 180 --no-clock --quiet --observability " +
+                                    level + " --observations ex/seen-" + level + ".csv"));
+  };
+  // Per patroller: the seen outcomes of each state-action (both ends and the action seen).
+  const auto counts = [&](const std::string& level) {
+    std::vector<std::map<std::pair<int, int>, std::map<int, int>>> seen(2);
+    std::istringstream in(Slurp(dir_ / "ex" / ("seen-" + level + ".csv")));
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "agent,traj,t,state,action");
+    std::vector<std::vector<std::pair<int, int>>> steps(2);  // (state, action), -1 hidden
+    while (std::getline(in, line)) {
+      std::vector<std::string> cells;
+      std::stringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+      while (cells.size() < 5) cells.emplace_back();
+      const int agent = std::stoi(cells[0]);
+      EXPECT_EQ(std::stoi(cells[2]), static_cast<int>(steps[static_cast<std::size_t>(agent)].size()));
+      steps[static_cast<std::size_t>(agent)].emplace_back(cells[3].empty() ? -1 : std::stoi(cells[3]),
+                                                          cells[4].empty() ? -1 : std::stoi(cells[4]));
+    }
+    for (std::size_t i = 0; i < 2; ++i) {
+      for (std::size_t t = 0; t + 1 < steps[i].size(); ++t) {
+        const auto [s, a] = steps[i][t];
+        const int next = steps[i][t + 1].first;
+        if (s >= 0 && a >= 0 && next >= 0) ++seen[i][{s, a}][next];
+      }
+    }
+    return seen;
+  };
+  const nlohmann::json all = run("1");
+  const auto full = counts("1");
+  ASSERT_EQ(all["dbn_em_iterations"].size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(all["dbn_em_iterations"][i], 2);
+    EXPECT_EQ(all["dbn_em_rows_seen"][i].get<std::size_t>(), full[i].size());
+    double log_likelihood = std::log(1.0 / 124.0);
+    for (const auto& [row, outcomes] : full[i]) {
+      int total = 0;
+      for (const auto& [next, n] : outcomes) total += n;
+      for (const auto& [next, n] : outcomes) log_likelihood += n * std::log(static_cast<double>(n) / total);
+    }
+    EXPECT_NEAR(all["dbn_em_log_likelihood"][i].get<double>(), log_likelihood, 1e-9) << "patroller " << i;
+    EXPECT_LT(log_likelihood, std::log(1.0 / 124.0));  // some seen move failed: the table is not all ones
+  }
+  const nlohmann::json half = run("0.5");
+  const auto part = counts("0.5");
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_GT(half["dbn_em_iterations"][i].get<int>(), 2);
+    EXPECT_EQ(half["dbn_em_rows_seen"][i].get<std::size_t>(), part[i].size());
+    EXPECT_LT(part[i].size(), full[i].size());
+  }
+  EXPECT_FALSE(all.contains("feature_probabilities"));
+  ExpectBadInput("patrol --method dbn-em --shared-transitions",
+                 "irl: --shared-transitions: dbn-em does not learn the transition features (only mirl-star-t-int and "
+                 "known-r-t)");
+}
+
+// Known R/T and Known R (section 7.3.1): the true weights and equilibrium, with the transition
+// function learned (known-r-t, the learner of mirl-star-t-int) or fixed (known-r-70 to -95).
+// Against a damaged wheel the learned T predicts the damaged patroller better than a fixed one:
+// its LBA is above 0.887, the LBA of the map's own 92.5 % (PatrolDamagedWheelIsLearnedPerPatroller).
+TEST_F(IrlProgram, PatrolKnownRewardMethodsKnowTheWeightsAndLearnOrFixT) {
+  const std::string attempt = "patrol --seed 3 --observe 180 --observability 0.5 --no-clock --quiet --damaged-wheel 0.5";
+  const nlohmann::json policy = nlohmann::json::parse(Ok(attempt + " --method known-policy"));
+  const nlohmann::json learned_t = nlohmann::json::parse(Ok(attempt + " --method known-r-t"));
+  const nlohmann::json mirl_t = nlohmann::json::parse(Ok(attempt + " --method mirl-star-t-int"));
+  EXPECT_EQ(learned_t["weights"], policy["weights"]);
+  EXPECT_EQ(learned_t["equilibrium"], policy["equilibrium"]);
+  EXPECT_EQ(learned_t["feature_probabilities"], mirl_t["feature_probabilities"]);  // the same learner, the same steps
+  EXPECT_EQ(policy["lba_per_patroller"], (std::vector<double>{1.0, 1.0}));
+  const double damaged = learned_t["lba_per_patroller"][1].get<double>();
+  EXPECT_LT(damaged, 1.0);
+  EXPECT_GT(damaged, 0.887 + 0.03);
+  for (const char* rate : {"70", "80", "90", "95"}) {
+    const nlohmann::json fixed = nlohmann::json::parse(Ok(attempt + " --method known-r-" + rate));
+    EXPECT_EQ(fixed["weights"], policy["weights"]) << rate;
+    EXPECT_FALSE(fixed.contains("feature_probabilities")) << rate;
+    EXPECT_LT(fixed["lba_per_patroller"][1].get<double>(), damaged) << rate;
+  }
+  ExpectBadInput("patrol --method known-r-t --search-iterations 10",
+                 "irl: --search-iterations: known-r-t does not use it (only the mIRL* methods)");
+}
+
 TEST_F(IrlProgram, PatrolChargesANamedProcessorsFactorForTheLearner) {
   const auto scale = [&](const std::string& args) {
     return nlohmann::json::parse(Ok("patrol --seed 3 --observe 20 --quiet " + args))["cpu_scale"].get<double>();
@@ -1021,9 +1113,10 @@ TEST_F(IrlProgram, PatrolRunsOneAttemptAndPrintsItsSummary) {
   ExpectBadInput("patrol --method random --trials 2 --csv ex/w.csv --picture ex/p.png",
                  "irl: --picture: draws one attempt; not with --trials");
 
-  ExpectBadInput("patrol --method foo", "irl: --method foo: the methods are known-policy, random, mirl-star, "
+  ExpectBadInput("patrol --method foo", "irl: --method foo: the methods are known-policy, known-r-t, known-r-70, "
+                                        "known-r-80, known-r-90, known-r-95, random, mirl-star, "
                                         "mirl-star-ne, mirl-star-int, fixed-t-70, fixed-t-80, fixed-t-90, "
-                                        "fixed-t-95, mirl-star-t-int, hdem-gibbs, hdem-blocked, hdem-ma-blocked, "
+                                        "fixed-t-95, mirl-star-t-int, dbn-em, hdem-gibbs, hdem-blocked, hdem-ma-blocked, "
                                         "hdem-blocked-3, mhdem-int");
   ExpectBadInput("patrol --start soon", "irl: --start soon: best or earliest");
   ExpectBadInput("patrol --method mirl-star --l2 1", "irl: --l2: mirl-star does not use it (only the Hidden Data EM methods)");
@@ -1076,7 +1169,8 @@ TEST_F(IrlProgram, PatrolDamagedWheelIsLearnedPerPatroller) {
   ExpectBadInput("patrol --damaged-wheel 0 --method random", "irl: --damaged-wheel 0: a success probability in (0, 1]");
   ExpectBadInput("patrol --damaged-wheel 1.5 --method random", "irl: --damaged-wheel 1.5: a success probability in (0, 1]");
   ExpectBadInput("patrol --shared-transitions --method mirl-star-int",
-                 "irl: --shared-transitions: mirl-star-int does not learn the transition function (only mirl-star-t-int)");
+                 "irl: --shared-transitions: mirl-star-int does not learn the transition features (only "
+                 "mirl-star-t-int and known-r-t)");
 }
 
 // The mIRL* methods' Nelder-Mead search stops after --search-iterations (default 125, section

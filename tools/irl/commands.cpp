@@ -1461,7 +1461,7 @@ void RunPatrol(const PatrolCommandOptions& given) {
     throw BadInput("--method " + options.method.substr(0, 40) + ": the methods are " + host::PatrolMethodNames());
   }
   if (!options.cpu_target.empty()) options.cpu_scale = host::PatrolCpuScale(options.cpu_target, method->method);
-  if (options.l2_given && method->method < host::PatrolMethod::kHdemGibbs) {
+  if (options.l2_given && !host::PatrolUsesHiddenDataEm(method->method)) {
     throw BadInput("--l2: " + options.method + " does not use it (only the Hidden Data EM methods)");
   }
   if (options.damaged_wheel_given && !(options.damaged_wheel > 0.0 && options.damaged_wheel <= 1.0)) {
@@ -1469,11 +1469,12 @@ void RunPatrol(const PatrolCommandOptions& given) {
     given << options.damaged_wheel;
     throw BadInput("--damaged-wheel " + given.str() + ": a success probability in (0, 1]");
   }
-  if (options.shared_transitions && method->method != host::PatrolMethod::kMirlStarTInt) {
-    throw BadInput("--shared-transitions: " + options.method + " does not learn the transition function (only mirl-star-t-int)");
+  if (options.shared_transitions && method->method != host::PatrolMethod::kMirlStarTInt &&
+      method->method != host::PatrolMethod::kKnownRT) {
+    throw BadInput("--shared-transitions: " + options.method +
+                   " does not learn the transition features (only mirl-star-t-int and known-r-t)");
   }
-  if (options.search_iterations_given &&
-      (method->method < host::PatrolMethod::kMirlStar || method->method >= host::PatrolMethod::kHdemGibbs)) {
+  if (options.search_iterations_given && !host::PatrolSearchesWeights(method->method)) {
     throw BadInput("--search-iterations: " + options.method + " does not use it (only the mIRL* methods)");
   }
   if (options.start != "earliest" && options.start != "best") {

@@ -258,10 +258,10 @@ int Run(int argc, char** argv) {
                 "one JSON object: goal_reached, detected, timed_out, mission_seconds, learning_seconds, lba, "
                 "weights, ...");
   patrol_cmd->add_option("--map", patrol.map, "the map (small: 31 hallway cells, 124 patroller states)");
-  patrol_cmd->add_option("--method", patrol.method, "known-policy, random, mirl-star, mirl-star-ne, mirl-star-int, "
-                                                    "fixed-t-70, fixed-t-80, fixed-t-90, fixed-t-95, mirl-star-t-int, hdem-gibbs, "
-                                                    "hdem-blocked, hdem-ma-blocked, hdem-blocked-3 or mhdem-int "
-                                                    "(default mirl-star-int; docs/patrol.md)");
+  patrol_cmd->add_option("--method", patrol.method,
+                         "known-policy, known-r-t, known-r-70 (-80, -90, -95), random, mirl-star, mirl-star-ne, "
+                         "mirl-star-int, fixed-t-70 (-80, -90, -95), mirl-star-t-int, dbn-em, hdem-gibbs, hdem-blocked, "
+                         "hdem-ma-blocked, hdem-blocked-3 or mhdem-int (default mirl-star-int; docs/patrol.md)");
   patrol_cmd->add_option("--observe", patrol.observe, "seconds of observation before learning (default 180)")
       ->check(CLI::PositiveNumber);
   patrol_cmd->add_option("--observability", patrol.observability,
@@ -293,7 +293,7 @@ int Run(int argc, char** argv) {
                          "(default 0.03, chosen for the patrol's single observation; irl learn's is 3)")
       ->check(CLI::NonNegativeNumber);
   patrol_cmd->add_option("--search-iterations", patrol.search_iterations,
-                         "the mIRL* methods (mirl-star, mirl-star-ne, mirl-star-int, fixed-t-*, mirl-star-t-int): most "
+                         "the mIRL* methods (mirl-star, mirl-star-ne, mirl-star-int, fixed-t-*, mirl-star-t-int, dbn-em): most "
                          "Nelder-Mead iterations of the search (default 125, section 7.1.5's limit; 0: only its budget of "
                          "1500 evaluations)")
       ->check(CLI::NonNegativeNumber);
@@ -302,7 +302,7 @@ int Run(int argc, char** argv) {
                          "wheel); both patrollers' transition functions then come from transition features, sound "
                          "wheels and navigation 0.98 and the floor 0.99 (without it both walk the map's 92.5 %)");
   patrol_cmd->add_flag("--shared-transitions", patrol.shared_transitions,
-                       "mirl-star-t-int: learn one transition function from both patrollers' observed steps (as the "
+                       "mirl-star-t-int and known-r-t: learn one transition function from both patrollers' observed steps (as the "
                        "firmware program does) instead of one per patroller");
   patrol_cmd->add_option("--picture", patrol.picture,
                          "draw the attempt as a PNG: the map, what the observer sees, the last forecast, the "

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "irl/domains/patrol_dynamics.hpp"
+#include "irl/dynamics/dbn_em.hpp"
 #include "irl/dynamics/error_models.hpp"
 #include "irl/dynamics/exact_feature_solver.hpp"
 #include "irl/dynamics/transition_features.hpp"
@@ -106,6 +107,84 @@ Status LearnPatrollersTransitions(const TrajectoryStorage& observed, const MdpVi
     IRL_RETURN_IF_ERROR(CopyAgentTrajectories(observed, static_cast<std::int32_t>(i), part));
     IRL_RETURN_IF_ERROR(LearnObservedTransitions(part, base, *models[i], successors, result.feature_probabilities[i],
                                                  result.error_model[i]));
+  }
+  return Status::kOk;
+}
+
+/// dbn-em's candidate outcomes, into `out`: every state-action of the map `base` may lead to any
+/// state that one of the map's actions leads to from its state (the cells ahead, the turns and
+/// staying put), each with the same probability. DBN_EM is told which states neighbour which,
+/// as the transition features are, but not which action goes where nor how often it fails.
+Status BuildNeighbourCandidates(const MdpView& base, std::int32_t successors, MdpStorage& out) {
+  MdpSizes sizes = base.sizes;
+  sizes.successors = successors;
+  IRL_RETURN_IF_ERROR(out.Reset(sizes, base.discount));
+  IRL_RETURN_IF_ERROR(out.SetInitial(base.initial.first(static_cast<std::size_t>(base.num_states()))));
+  std::vector<std::int32_t> near;
+  for (std::int32_t s = 0; s < base.num_states(); ++s) {
+    near.clear();
+    for (std::int32_t a = 0; a < base.num_actions(); ++a) {
+      for (int k = 0; k < base.SuccessorCount(s, a); ++k) {
+        const std::int32_t next = base.Next(s, a, k);
+        if (std::find(near.begin(), near.end(), next) == near.end()) near.push_back(next);
+      }
+    }
+    for (std::int32_t a = 0; a < base.num_actions(); ++a) {
+      for (std::int32_t f = 0; f < base.num_features(); ++f) IRL_RETURN_IF_ERROR(out.SetFeature(s, a, f, base.Feature(s, a, f)));
+      if (!base.HasTransitions(s, a)) continue;
+      for (const std::int32_t next : near) {
+        const Status added = out.AddTransition(s, a, next, 1.0 / static_cast<double>(near.size()));
+        if (added == Status::kTooManySuccessors) return Status::kCapacityExceeded;
+        IRL_RETURN_IF_ERROR(added);
+      }
+    }
+  }
+  return Status::kOk;
+}
+
+/// dbn-em's models: each patroller's table learned by DBN_EM (LearnTransitionsDbnEm) from that
+/// patroller's observed steps over `candidates`, hidden steps confined to the states the
+/// observer does not see (`hidden`, S flags), into models[i]; a row never seen keeps its uniform
+/// start. The iterations, likelihoods and rows seen go to `result`.
+Status LearnPatrollersTransitionsDbnEm(const TrajectoryStorage& observed, const MdpView& candidates,
+                                       std::span<const std::uint8_t> hidden,
+                                       std::span<const std::unique_ptr<HostMdp>> models, std::int32_t agents,
+                                       const Deadline& deadline, PatrolRunResult& result) {
+  const auto width = static_cast<std::size_t>(agents);
+  result.dbn_em_iterations.assign(width, 0);
+  result.dbn_em_log_likelihood.assign(width, 0.0);
+  result.dbn_em_rows_seen.assign(width, 0);
+  HostTrajectories part(static_cast<std::size_t>(std::max<std::int32_t>(1, observed.size())),
+                        static_cast<std::size_t>(std::max<std::int32_t>(1, observed.total_steps())));
+  std::int32_t longest = 1;
+  for (std::int32_t j = 0; j < observed.size(); ++j) {
+    longest = std::max(longest, static_cast<std::int32_t>(observed.Trajectory(j).size()));
+  }
+  HostArena memory(DbnEmWorkspace::Bytes(candidates.sizes, longest));
+  DbnEmWorkspace workspace;
+  IRL_RETURN_IF_ERROR(workspace.Create(memory.arena(), candidates.sizes, longest));
+  std::vector<double> probability(candidates.sizes.slots());
+  std::vector<std::uint8_t> seen(candidates.sizes.rows());
+  DbnEmOptions options;
+  options.deadline = deadline;
+  for (std::size_t i = 0; i < width; ++i) {
+    IRL_RETURN_IF_ERROR(CopyAgentTrajectories(observed, static_cast<std::int32_t>(i), part));
+    DbnEmSummary summary;
+    IRL_RETURN_IF_ERROR(
+        LearnTransitionsDbnEm(candidates, part, {}, hidden, options, workspace, probability, &summary));
+    IRL_RETURN_IF_ERROR(CopyMdpWithProbabilities(candidates, probability, *models[i]));
+    std::fill(seen.begin(), seen.end(), std::uint8_t{0});
+    for (std::int32_t j = 0; j < part.size(); ++j) {
+      const std::span<const Step> steps = part.Trajectory(j);
+      for (std::size_t t = 0; t + 1 < steps.size(); ++t) {
+        if (steps[t].state_observed() && steps[t].action_observed() && steps[t + 1].state_observed()) {
+          seen[candidates.Row(steps[t].state, steps[t].action)] = 1;
+        }
+      }
+    }
+    result.dbn_em_iterations[i] = summary.iterations;
+    result.dbn_em_log_likelihood[i] = summary.log_likelihood;
+    result.dbn_em_rows_seen[i] = static_cast<std::int32_t>(std::count(seen.begin(), seen.end(), std::uint8_t{1}));
   }
   return Status::kOk;
 }
@@ -256,17 +335,21 @@ const PatrolMethodEntry* FindPatrolMethod(std::string_view name) {
 
 double PatrolAssumedSuccess(PatrolMethod method) {
   switch (method) {
-    case PatrolMethod::kFixedT70: return 0.70;
-    case PatrolMethod::kFixedT80: return 0.80;
-    case PatrolMethod::kFixedT90: return 0.90;
-    case PatrolMethod::kFixedT95: return 0.95;
+    case PatrolMethod::kFixedT70:
+    case PatrolMethod::kKnownR70: return 0.70;
+    case PatrolMethod::kFixedT80:
+    case PatrolMethod::kKnownR80: return 0.80;
+    case PatrolMethod::kFixedT90:
+    case PatrolMethod::kKnownR90: return 0.90;
+    case PatrolMethod::kFixedT95:
+    case PatrolMethod::kKnownR95: return 0.95;
     default: return PatrolOptions{}.success_probability;
   }
 }
 
 double PatrolCpuScale(std::string_view name, PatrolMethod method) {
   for (const PatrolCpuTarget& t : kPatrolCpuTargets) {
-    if (t.name == name) return method >= PatrolMethod::kHdemGibbs ? t.hidden_data_em : t.mirl_star;
+    if (t.name == name) return PatrolUsesHiddenDataEm(method) ? t.hidden_data_em : t.mirl_star;
   }
   return 0.0;
 }
@@ -309,8 +392,10 @@ void ValidatePatrolOptions(const PatrolRunOptions& options) {
     throw std::invalid_argument("--damaged-wheel " + std::to_string(options.damaged_left_wheel) +
                                 ": 0 (no damage) or a success probability in (0, 1]");
   }
-  if (options.shared_transitions && options.method != PatrolMethod::kMirlStarTInt) {
-    throw std::invalid_argument("--shared-transitions: only mirl-star-t-int learns the transition function");
+  if (options.shared_transitions && options.method != PatrolMethod::kMirlStarTInt &&
+      options.method != PatrolMethod::kKnownRT) {
+    throw std::invalid_argument(
+        "--shared-transitions: only mirl-star-t-int and known-r-t learn the transition features");
   }
   if (!(options.cpu_scale > 0.0) || !std::isfinite(options.cpu_scale)) {
     throw std::invalid_argument("--cpu-scale: a positive factor");
@@ -355,11 +440,13 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   assumed.success_probability = PatrolAssumedSuccess(options.method);
   auto model_storage = std::make_unique<PatrolMdp>();
   Check(BuildPatrolMdp(assumed, *model_storage), "building the observer's model of the patrollers");
-  // mirl-star-t-int learns its model at each decision, with room for the intended outcome and
-  // those of the other actions: every solver sweeps every outcome slot of a row, so room for
-  // Uniform's 124 would cost 25 times these 5 (and these 5 already 2.5 times the known T's 2).
-  // Before the first decision it is what no observation gives: moves that always succeed.
-  const bool learns_t = options.method == PatrolMethod::kMirlStarTInt;
+  // mirl-star-t-int, known-r-t and dbn-em learn their model at each decision, with room for
+  // the intended outcome and those of the other actions: every solver sweeps every outcome slot
+  // of a row, so room for Uniform's 124 would cost 25 times these 5 (and these 5 already 2.5
+  // times the known T's 2). Before the first decision the transition features' model is what
+  // no observation gives, moves that always succeed; DBN_EM's is its uniform start.
+  const bool learns_t = PatrolLearnsTransitions(options.method);
+  const bool dbn_em = options.method == PatrolMethod::kDbnEm;
   constexpr std::int32_t kLearnedSuccessors = 1 + kPatrolActions;
   MdpSizes learned_sizes = mdp.sizes;
   learned_sizes.successors = kLearnedSuccessors;
@@ -368,8 +455,15 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   for (std::int32_t i = 0; learns_t && i < (options.shared_transitions ? 1 : kAgents); ++i) {
     learned_t.push_back(std::make_unique<HostMdp>(learned_sizes, mdp.discount));
   }
+  std::unique_ptr<HostMdp> candidates;
   PatrolRunResult result;
-  if (learns_t) {
+  if (dbn_em) {
+    candidates = std::make_unique<HostMdp>(learned_sizes, mdp.discount);
+    Check(BuildNeighbourCandidates(mdp, kLearnedSuccessors, *candidates), "dbn-em's candidate outcomes");
+    for (const std::unique_ptr<HostMdp>& m : learned_t) {
+      Check(CopyMdpWithProbabilities(candidates->view(), candidates->view().probability, *m), "the observer's model");
+    }
+  } else if (learns_t) {
     const HostTrajectories nothing(kAgents, 1);
     Check(LearnPatrollersTransitions(nothing, mdp, learned_t, kAgents, kLearnedSuccessors, options.shared_transitions,
                                      result),
@@ -431,7 +525,17 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   const MdpSizes model_sizes = model_mdps[0].sizes;
   const auto learn = [&](const TrajectoryStorage& observed, std::span<const std::uint8_t> visible, double budget,
                          PatrolLearned& learned) -> Status {
-    if (options.method == PatrolMethod::kKnownPolicy) {
+    const Deadline deadline = options.frozen_clock ? Deadline{} : platform::DeadlineAfterSeconds(budget);
+    if (dbn_em) {
+      std::vector<std::uint8_t> hidden(visible.size());
+      for (std::size_t s = 0; s < visible.size(); ++s) hidden[s] = visible[s] != 0 ? 0 : 1;
+      IRL_RETURN_IF_ERROR(
+          LearnPatrollersTransitionsDbnEm(observed, candidates->view(), hidden, learned_t, kAgents, deadline, result));
+    } else if (learns_t) {
+      IRL_RETURN_IF_ERROR(LearnPatrollersTransitions(observed, mdp, learned_t, kAgents, kLearnedSuccessors,
+                                                     options.shared_transitions, result));
+    }
+    if (PatrolKnowsWeights(options.method)) {
       for (std::int32_t i = 0; i < kAgents; ++i) {
         for (std::int32_t f = 0; f < kPatrolFeatures; ++f) {
           learned.weights[static_cast<std::size_t>(i * kPatrolFeatures + f)] = patrol.true_weights[static_cast<std::size_t>(f)];
@@ -441,13 +545,9 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
       learned.interactions = true;
       return Status::kOk;
     }
-    if (options.method >= PatrolMethod::kHdemGibbs) {
+    if (PatrolUsesHiddenDataEm(options.method)) {
       return LearnByHiddenDataEm(options, model, model_mdps, observed, visible, equilibria, equilibria_count, budget, pool,
                                  learned, result);
-    }
-    if (learns_t) {
-      IRL_RETURN_IF_ERROR(LearnPatrollersTransitions(observed, mdp, learned_t, kAgents, kLearnedSuccessors,
-                                                     options.shared_transitions, result));
     }
     MirlStarOptions solver;
     solver.interaction = options.method == PatrolMethod::kMirlStar     ? InteractionHandling::kIgnore
@@ -462,7 +562,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
     solver.seed = PatrolStreamSeed(options.seed, kPatrolStreamLearner);
     solver.optimizer.max_iterations = options.search_iterations;
     if (options.threads > 1) solver.executor = pool.executor();
-    if (!options.frozen_clock) solver.optimizer.deadline = platform::DeadlineAfterSeconds(budget);
+    solver.optimizer.deadline = deadline;
     const std::vector<MdpSizes> sizes(kAgents, model_sizes);
     MirlStarCapacity capacity;
     capacity.agents = kAgents;
@@ -579,9 +679,14 @@ std::string PatrolResultJson(const PatrolRunOptions& options, const PatrolRunRes
   j["visible_cells"] = result.visible_cells;
   j["observed_steps"] = result.observed_steps;
   j["learner_status"] = result.learner_status;
-  if (options.method == PatrolMethod::kMirlStarTInt) {
+  if (options.method == PatrolMethod::kMirlStarTInt || options.method == PatrolMethod::kKnownRT) {
     j["feature_probabilities"] = result.feature_probabilities;
     j["error_model"] = result.error_model;
+  }
+  if (options.method == PatrolMethod::kDbnEm) {
+    j["dbn_em_iterations"] = result.dbn_em_iterations;
+    j["dbn_em_log_likelihood"] = result.dbn_em_log_likelihood;
+    j["dbn_em_rows_seen"] = result.dbn_em_rows_seen;
   }
   nlohmann::ordered_json path = nlohmann::ordered_json::array();
   for (std::int32_t k = 0; k < o.path_length; ++k) {

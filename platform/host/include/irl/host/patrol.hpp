@@ -18,6 +18,15 @@ namespace irl::host {
 /// The observer's methods (`irl patrol --method`).
 enum class PatrolMethod : std::uint8_t {
   kKnownPolicy,  ///< the true weights and equilibrium (the upper bound of section 7.1.2)
+  /// Known R/T (section 7.3.1): the true weights and equilibrium, the patrollers' T learned
+  /// as mirl-star-t-int learns it; the upper bound of the methods that learn T.
+  kKnownRT,
+  /// Known R with a fixed T (section 7.3.1): the true weights and equilibrium, every move and
+  /// turn assumed to succeed with 70, 80, 90 or 95 % (else the patroller stays).
+  kKnownR70,
+  kKnownR80,
+  kKnownR90,
+  kKnownR95,
   kRandom,       ///< observations ignored, a random wait, the shortest path (the lower bound)
   kMirlStar,     ///< mIRL*: interactions neither learned nor predicted
   kMirlStarNe,   ///< mIRL*+ne: the equilibrium played is given
@@ -33,6 +42,10 @@ enum class PatrolMethod : std::uint8_t {
   /// transition features' success probabilities by the exact program, the error model by
   /// Eq. 5.5), then mIRL*+Int and the prediction with it.
   kMirlStarTInt,
+  /// DBN_EM (section 7.3.1): each patroller's T(s, a, s') learned as a table by EM from the
+  /// observed steps, with no transition features (irl/dynamics/dbn_em.hpp), then mIRL*+Int
+  /// and the prediction with it.
+  kDbnEm,
   kHdemGibbs,    ///< multi-agent Hidden Data EM (section 6.3, equilibrium known), Gibbs E-step
   kHdemBlocked,  ///< ... blocked Gibbs: one agent's state and action at a step
   kHdemMaBlocked,  ///< ... multi-agent blocked Gibbs: every agent's state and action at a step
@@ -70,8 +83,22 @@ struct PatrolMethodEntry {
 };
 
 /// The success probability the observer assumes for the patrollers' moves under `method`: the
-/// fixed-T methods' 0.7 to 0.95, else the true one (PatrolOptions::success_probability).
+/// fixed-T methods' 0.7 to 0.95 (fixed-t-*, known-r-70 to -95), else the true one
+/// (PatrolOptions::success_probability).
 [[nodiscard]] double PatrolAssumedSuccess(PatrolMethod method);
+
+/// Whether `method` is one of multi-agent Hidden Data EM's (hdem-*, mhdem-int).
+[[nodiscard]] constexpr bool PatrolUsesHiddenDataEm(PatrolMethod method) { return method >= PatrolMethod::kHdemGibbs; }
+/// Whether `method` searches for the weights with mIRL*'s Nelder-Mead (mirl-star*, fixed-t-*, dbn-em).
+[[nodiscard]] constexpr bool PatrolSearchesWeights(PatrolMethod method) {
+  return method >= PatrolMethod::kMirlStar && method < PatrolMethod::kHdemGibbs;
+}
+/// Whether `method` learns the patrollers' transition functions from its observations.
+[[nodiscard]] constexpr bool PatrolLearnsTransitions(PatrolMethod method) {
+  return method == PatrolMethod::kKnownRT || method == PatrolMethod::kMirlStarTInt || method == PatrolMethod::kDbnEm;
+}
+/// Whether `method` is given the patrollers' true weights and equilibrium (known-policy, known-r-*).
+[[nodiscard]] constexpr bool PatrolKnowsWeights(PatrolMethod method) { return method <= PatrolMethod::kKnownR95; }
 
 /// The factor of the target called `name` for `method`; 0 when there is no such target.
 [[nodiscard]] double PatrolCpuScale(std::string_view name, PatrolMethod method);
@@ -81,6 +108,12 @@ struct PatrolMethodEntry {
 
 inline constexpr PatrolMethodEntry kPatrolMethods[] = {
     {"known-policy", PatrolMethod::kKnownPolicy, "the patrollers' true policies and equilibrium (upper bound)"},
+    {"known-r-t", PatrolMethod::kKnownRT,
+     "Known R/T: the true weights and equilibrium, the patrollers' transition function learned as mirl-star-t-int does"},
+    {"known-r-70", PatrolMethod::kKnownR70, "Known R: the true weights and equilibrium, every move assumed to succeed 70 %"},
+    {"known-r-80", PatrolMethod::kKnownR80, "Known R: the true weights and equilibrium, every move assumed to succeed 80 %"},
+    {"known-r-90", PatrolMethod::kKnownR90, "Known R: the true weights and equilibrium, every move assumed to succeed 90 %"},
+    {"known-r-95", PatrolMethod::kKnownR95, "Known R: the true weights and equilibrium, every move assumed to succeed 95 %"},
     {"random", PatrolMethod::kRandom, "observations ignored; a random wait, then the shortest path (lower bound)"},
     {"mirl-star", PatrolMethod::kMirlStar, "mIRL*: each patroller learned alone, interactions not predicted"},
     {"mirl-star-ne", PatrolMethod::kMirlStarNe, "mIRL*+ne: the equilibrium played given, weights learned"},
@@ -92,6 +125,8 @@ inline constexpr PatrolMethodEntry kPatrolMethods[] = {
     {"fixed-t-95", PatrolMethod::kFixedT95, "mIRL*+Int with every move assumed to succeed 95 % of the time"},
     {"mirl-star-t-int", PatrolMethod::kMirlStarTInt,
      "mIRL*/T+Int: the patrollers' transition function learned from the observations, then mIRL*+Int with it"},
+    {"dbn-em", PatrolMethod::kDbnEm,
+     "DBN_EM: each patroller's transition table learned by EM without transition features, then mIRL*+Int with it"},
     {"hdem-gibbs", PatrolMethod::kHdemGibbs, "multi-agent Hidden Data EM, equilibrium given, Gibbs E-step (section 7.2)"},
     {"hdem-blocked", PatrolMethod::kHdemBlocked,
      "multi-agent Hidden Data EM, equilibrium given, blocked Gibbs: one agent's state and action at a step"},
@@ -162,11 +197,16 @@ struct PatrolRunResult {
   std::vector<std::int32_t> true_equilibrium;
   std::vector<std::int32_t> visible_cells;  ///< hallway cells the observer sees
   std::int32_t observed_steps = 0;          ///< patroller steps seen during the observation
-  /// mirl-star-t-int: each patroller's learned transition function at the last decision, its
-  /// features' probabilities (left wheel, right wheel, navigation, floor) and error model;
-  /// empty otherwise.
+  /// mirl-star-t-int and known-r-t: each patroller's learned transition function at the last
+  /// decision, its features' probabilities (left wheel, right wheel, navigation, floor) and
+  /// error model; empty otherwise.
   std::vector<std::vector<double>> feature_probabilities;
   std::vector<std::string> error_model;
+  /// dbn-em: per patroller at the last decision, the EM iterations, the observations' log
+  /// likelihood and the state-action rows seen with their outcome (of the 496); empty otherwise.
+  std::vector<std::int32_t> dbn_em_iterations;
+  std::vector<double> dbn_em_log_likelihood;
+  std::vector<std::int32_t> dbn_em_rows_seen;
   std::int32_t agents = 2;
   std::int32_t features = kPatrolFeatures;
   std::string learner_status = "ok";
