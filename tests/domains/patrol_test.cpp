@@ -531,7 +531,7 @@ TEST(PatrolDomain, RejectsBadOptionsAndSmallStorage) {
 
 
 // LearnPatrolDynamics, the transition learner irl patrol and the firmware share, on a hand-made
-// log: at a hallway state A the patroller turns Right twice, the first turn failing (it stays:
+// log, with the rates as seen (the dissertation's program): at a hallway state A the patroller turns Right twice, the first turn failing (it stays:
 // the Stop error model), turns Left back, and moves Forward twice, the first move failing. Right
 // and Forward, the two sets with the left wheel, each succeed once in two; Left, the one with
 // the right wheel and not the left, succeeds. So the left wheel is learned at about 0.5, the
@@ -558,7 +558,8 @@ TEST(PatrolDynamics, LearnsAWeakLeftWheelFromTheFailuresOfTheSetsThatUseIt) {
   std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
   std::vector<double> p(kPatrolTransitionFeatures);
   PatrolDynamicsEstimate estimate;
-  ASSERT_EQ(LearnPatrolDynamics(*table, log, constraints, arena, xy, p, &estimate), Status::kOk);
+  ASSERT_EQ(LearnPatrolDynamics(*table, log, constraints, arena, xy, p, &estimate, PatrolDynamicsOptions::AsSeen()),
+            Status::kOk);
   EXPECT_EQ(estimate.counts.transitions, 5);
   EXPECT_EQ(estimate.counts.successes, 3);
   EXPECT_EQ(estimate.counts.constraints, 3);
@@ -577,6 +578,61 @@ TEST(PatrolDynamics, LearnsAWeakLeftWheelFromTheFailuresOfTheSetsThatUseIt) {
   std::vector<double> three(3);
   EXPECT_EQ(LearnPatrolDynamics(*table, log, constraints, arena, xy, three, &estimate), Status::kInvalidArgument);
   EXPECT_EQ(LearnPatrolDynamics(*table, log, constraints, arena, xy, p, nullptr), Status::kInvalidArgument);
+}
+
+// The Beta prior of LearnPatrolDynamics's default: Right and Left turns between hallway states A
+// and B, three of each and all successful, then three Forward moves at A of which the first two
+// fail. As seen, each turn's rate is 1, which pins every feature of its set (left wheel,
+// navigation and floor; right wheel, navigation and floor) at 1, so the forward moves' set has
+// nothing left to learn and forward moves are predicted to succeed always, although 2 of the 3
+// seen failed. Under the prior the turns' rate is 3.5 / 4 and the forward moves' 1.5 / 4, and
+// the learned forward move (the product of all four) comes out between the two, far below 1.
+TEST(PatrolDynamics, APriorKeepsTurnsThatAlwaysSucceededFromPinningEveryFeature) {
+  std::int32_t a = 0;
+  while (PatrolIntendedNext(a, PatrolAction::kForward) == a) ++a;
+  const std::int32_t b = PatrolIntendedNext(a, PatrolAction::kRight);
+  ASSERT_EQ(PatrolIntendedNext(b, PatrolAction::kLeft), a);
+  const std::int32_t c = PatrolIntendedNext(a, PatrolAction::kForward);
+  const auto right = static_cast<std::int32_t>(PatrolAction::kRight);
+  const auto left = static_cast<std::int32_t>(PatrolAction::kLeft);
+  const auto forward = static_cast<std::int32_t>(PatrolAction::kForward);
+  FixedTrajectories<1, 16> log;
+  ASSERT_EQ(log.Begin(0), Status::kOk);
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_EQ(log.Append(Step{a, right}), Status::kOk);
+    ASSERT_EQ(log.Append(Step{b, left}), Status::kOk);
+  }
+  for (const Step x : {Step{a, forward}, Step{a, forward}, Step{a, forward}, Step{c, forward}}) {
+    ASSERT_EQ(log.Append(x), Status::kOk);
+  }
+  auto table = std::make_unique<TransitionFeatures<kPatrolStates, kPatrolActions>>();
+  ASSERT_EQ(BuildPatrolTransitionModel(*table), Status::kOk);
+  std::array<FeatureConstraint, kPatrolActions> constraints{};
+  std::vector<std::byte> memory(PatrolDynamicsBytes(kPatrolActions));
+  std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
+  std::vector<double> p(kPatrolTransitionFeatures);
+  PatrolDynamicsEstimate estimate;
+  const auto forward_rate = [&](const PatrolDynamicsOptions& options) {
+    Arena arena(memory.data(), memory.size());
+    EXPECT_EQ(LearnPatrolDynamics(*table, log, constraints, arena, xy, p, &estimate, options), Status::kOk);
+    EXPECT_EQ(estimate.counts.transitions, 9);  // the counts as seen, whatever the prior
+    EXPECT_EQ(estimate.counts.successes, 7);
+    return table->IntendedProbability(a, forward, p);
+  };
+  EXPECT_EQ(forward_rate(PatrolDynamicsOptions::AsSeen()), 1.0);
+  for (const double x : p) EXPECT_EQ(x, 1.0);
+  const PatrolDynamicsOptions options;
+  EXPECT_EQ(options.prior, kPatrolTransitionPrior);
+  EXPECT_EQ(options.prior, 0.5);
+  const double learned = forward_rate(options);
+  EXPECT_GT(learned, 1.5 / 4.0);
+  EXPECT_LT(learned, 3.5 / 4.0);
+  // The prior alone, every constraint weighed alike, moves it too.
+  EXPECT_LT(forward_rate(PatrolDynamicsOptions{0.5, false}), 3.5 / 4.0);
+  // A negative pseudo-count is refused.
+  Arena arena(memory.data(), memory.size());
+  EXPECT_EQ(LearnPatrolDynamics(*table, log, constraints, arena, xy, p, &estimate, PatrolDynamicsOptions{-1.0, true}),
+            Status::kInvalidArgument);
 }
 
 }  // namespace

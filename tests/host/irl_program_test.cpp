@@ -941,20 +941,33 @@ TEST_F(IrlProgram, PatrolLearnedTMethodLearnsTheTransitionFunctionFirst) {
     return nlohmann::json::parse(Ok("patrol --seed 3 --observe 40 --no-clock --quiet --method " + method));
   };
   const nlohmann::json known = run("mirl-star-int");
-  const nlohmann::json learned = run("mirl-star-t-int");
+  const nlohmann::json as_seen = run("mirl-star-t-int --transition-prior 0");
   EXPECT_FALSE(known.contains("feature_probabilities"));
-  ASSERT_TRUE(learned.contains("feature_probabilities"));
-  ASSERT_EQ(learned["feature_probabilities"].size(), 2u);  // one per patroller
-  ASSERT_EQ(learned["feature_probabilities"][0].size(), 4u);  // left wheel, right wheel, navigation, floor
-  // No seen move failed in these 20 steps, so each learned T is that of moves that always
-  // succeed (the true one 92.5 %), Stop the error model (ties go to it), and the weights that
-  // explain the same observations under it are not those learned with the true T.
-  for (const auto& agent : learned["feature_probabilities"]) {
+  ASSERT_TRUE(as_seen.contains("feature_probabilities"));
+  ASSERT_EQ(as_seen["feature_probabilities"].size(), 2u);  // one per patroller
+  ASSERT_EQ(as_seen["feature_probabilities"][0].size(), 4u);  // left wheel, right wheel, navigation, floor
+  // No seen move failed in these 20 steps (the first patroller's 11 forward moves and a right
+  // turn, the second's one forward move), so with the rates as seen each learned T is that of
+  // moves that always succeed (the true one 92.5 %), Stop the error model (ties go to it), and
+  // the weights that explain the same observations under it are not those learned with the true T.
+  for (const auto& agent : as_seen["feature_probabilities"]) {
     EXPECT_EQ(agent, (std::vector<double>{1.0, 1.0, 1.0, 1.0}));
   }
-  EXPECT_EQ(learned["error_model"], (std::vector<std::string>{"stop", "stop"}));
-  EXPECT_EQ(learned["observed_steps"], known["observed_steps"]);
-  EXPECT_NE(learned["weights"], known["weights"]);
+  EXPECT_EQ(as_seen["error_model"], (std::vector<std::string>{"stop", "stop"}));
+  EXPECT_EQ(as_seen["observed_steps"], known["observed_steps"]);
+  EXPECT_NE(as_seen["weights"], known["weights"]);
+  // Under the default Beta(1/2, 1/2) prior the second patroller's one successful forward move
+  // has the rate (1 + 0.5) / (1 + 1) = 0.75, which maximum entropy splits evenly over the four
+  // features of a forward move: each 0.75^(1/4).
+  const nlohmann::json learned = run("mirl-star-t-int");
+  for (int f = 0; f < 4; ++f) {
+    EXPECT_NEAR(learned["feature_probabilities"][1][f].get<double>(), std::pow(0.75, 0.25), 1e-6) << f;
+    EXPECT_LT(learned["feature_probabilities"][0][f].get<double>(), 1.0 + 1e-12) << f;
+  }
+  EXPECT_LT(learned["feature_probabilities"][0][0].get<double>(), 0.99);  // the first patroller's left wheel too
+  ExpectBadInput("patrol --method mirl-star-int --transition-prior 1",
+                 "irl: --transition-prior: mirl-star-int does not learn the transition features (only "
+                 "mirl-star-t-int and known-r-t)");
 }
 
 // DBN_EM (section 7.3.1) learns each patroller's T(s, a, s') as a table, with no transition

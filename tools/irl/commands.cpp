@@ -1281,13 +1281,17 @@ constexpr const char* kPatrolCsvHeader =
     "timed_out,mission_seconds,learning_seconds,planning_seconds,lba,start_step,end_step,equilibrium";
 
 std::string PatrolSettingsColumns(const PatrolCommandOptions& o) {
+  // The transition learners' prior is recorded whether given or not: files written before it
+  // existed were learned with the rates as seen, and are not resumed under it.
+  const bool learns_features = o.method == "mirl-star-t-int" || o.method == "known-r-t";
   return o.map + "," + o.method + (o.equilibrium_mixture ? "-mixture" : "") + "," + Number(o.observe) + "," + Number(o.observability) + "," +
          std::to_string(o.rollouts) + "," + std::to_string(o.horizon) + "," + Number(o.cpu_scale) + "," +
          Number(o.time_limit) + "," + o.start + "," + (o.no_clock ? "none" : "measured") +
          (o.l2_given ? ";l2=" + Number(o.l2) : "") +
          (o.search_iterations_given ? ";search_iterations=" + std::to_string(o.search_iterations) : "") +
          (o.damaged_wheel_given ? ";damaged_wheel=" + Number(o.damaged_wheel) : "") +
-         (o.shared_transitions ? ";shared_transitions" : "");
+         (o.shared_transitions ? ";shared_transitions" : "") +
+         (learns_features ? ";transition_prior=" + Number(o.transition_prior) : "");
 }
 
 std::string PatrolCsvRow(const PatrolCommandOptions& o, std::uint64_t seed, const host::PatrolRunResult& r) {
@@ -1417,6 +1421,7 @@ host::PatrolRunOptions PatrolRun(const PatrolCommandOptions& options, const host
   run.search_iterations = options.search_iterations;
   run.damaged_left_wheel = options.damaged_wheel;
   run.shared_transitions = options.shared_transitions;
+  run.transition_prior = options.transition_prior;
   run.start_rule = options.start == "earliest" ? PatrolStartRule::kEarliestPositive : PatrolStartRule::kBestValue;
   return run;
 }
@@ -1472,6 +1477,11 @@ void RunPatrol(const PatrolCommandOptions& given) {
   if (options.shared_transitions && method->method != host::PatrolMethod::kMirlStarTInt &&
       method->method != host::PatrolMethod::kKnownRT) {
     throw BadInput("--shared-transitions: " + options.method +
+                   " does not learn the transition features (only mirl-star-t-int and known-r-t)");
+  }
+  if (options.transition_prior_given && method->method != host::PatrolMethod::kMirlStarTInt &&
+      method->method != host::PatrolMethod::kKnownRT) {
+    throw BadInput("--transition-prior: " + options.method +
                    " does not learn the transition features (only mirl-star-t-int and known-r-t)");
   }
   if (options.search_iterations_given && !host::PatrolSearchesWeights(method->method)) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "irl/domains/patrol_dynamics.hpp"
 #include "irl/domains/patrol_task.hpp"
 #include "irl/learning/maxent.hpp"
 
@@ -140,6 +141,9 @@ struct PatrolCommandOptions {
   /// --search-iterations, the mIRL* methods (host::PatrolRunOptions::search_iterations)
   int search_iterations = kPatrolMirlStarIterations;
   bool search_iterations_given = false;
+  /// --transition-prior, mirl-star-t-int and known-r-t (host::PatrolRunOptions::transition_prior)
+  double transition_prior = kPatrolTransitionPrior;
+  bool transition_prior_given = false;
   double damaged_wheel = 0.0;       ///< --damaged-wheel P (host::PatrolRunOptions::damaged_left_wheel)
   bool damaged_wheel_given = false;
   bool shared_transitions = false;  ///< --shared-transitions (mirl-star-t-int)

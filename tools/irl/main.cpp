@@ -304,6 +304,11 @@ int Run(int argc, char** argv) {
   patrol_cmd->add_flag("--shared-transitions", patrol.shared_transitions,
                        "mirl-star-t-int and known-r-t: learn one transition function from both patrollers' observed steps (as the "
                        "firmware program does) instead of one per patroller");
+  patrol_cmd->add_option("--transition-prior", patrol.transition_prior,
+                         "mirl-star-t-int and known-r-t: the Beta prior's pseudo-count on each seen success rate of "
+                         "the transition features, the constraints weighed by their attempts (default 0.5; 0: the "
+                         "dissertation's program, the rates as seen and the constraints weighed alike)")
+      ->check(CLI::NonNegativeNumber);
   patrol_cmd->add_option("--picture", patrol.picture,
                          "draw the attempt as a PNG: the map, what the observer sees, the last forecast, the "
                          "patrollers' visits and the observer's walk");
@@ -382,6 +387,7 @@ int Run(int argc, char** argv) {
     patrol.seed = irl::tools::ParseSeed(patrol_seed);
     patrol.l2_given = patrol_cmd->count("--l2") > 0;
     patrol.search_iterations_given = patrol_cmd->count("--search-iterations") > 0;
+    patrol.transition_prior_given = patrol_cmd->count("--transition-prior") > 0;
     patrol.damaged_wheel_given = patrol_cmd->count("--damaged-wheel") > 0;
     irl::tools::ParseCpuScale(patrol_cpu_scale, patrol);
     irl::tools::RunPatrol(patrol);

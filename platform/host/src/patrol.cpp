@@ -52,7 +52,8 @@ Status BuildWheelMdp(const MdpView& base, std::span<const double> probabilities,
 /// discount. `out` has `successors` outcomes per state-action: an error model that needs more
 /// (Nearby States and Uniform, on this map) gives way to the most likely one that fits.
 Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView& base, MdpStorage& out,
-                                std::int32_t successors, std::vector<double>& probabilities, std::string& error_model) {
+                                std::int32_t successors, const PatrolDynamicsOptions& options,
+                                std::vector<double>& probabilities, std::string& error_model) {
   auto table = std::make_unique<TransitionFeatures<kPatrolStates, kPatrolActions>>();
   IRL_RETURN_IF_ERROR(BuildPatrolTransitionModel(*table));
   // The differential-drive mapping pools every transition into one of at most 4 feature sets.
@@ -62,7 +63,8 @@ Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView
   std::vector<double> xy(2 * static_cast<std::size_t>(kPatrolStates));
   probabilities.resize(static_cast<std::size_t>(kPatrolTransitionFeatures));  // LearnPatrolDynamics fills it
   PatrolDynamicsEstimate estimate;
-  IRL_RETURN_IF_ERROR(LearnPatrolDynamics(*table, observed, constraints, memory.arena(), xy, probabilities, &estimate));
+  IRL_RETURN_IF_ERROR(
+      LearnPatrolDynamics(*table, observed, constraints, memory.arena(), xy, probabilities, &estimate, options));
   const StatePositions positions{xy, kPatrolNearbyRadius};
   const ErrorModelSelection& selection = estimate.error_model;
   // The models by likelihood, ties in ChooseErrorModel's order (Stop first).
@@ -88,13 +90,14 @@ Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView
 /// learned probabilities and error models go to `result`, one entry per patroller.
 Status LearnPatrollersTransitions(const TrajectoryStorage& observed, const MdpView& base,
                                   std::span<const std::unique_ptr<HostMdp>> models, std::int32_t agents,
-                                  std::int32_t successors, bool shared, PatrolRunResult& result) {
+                                  std::int32_t successors, bool shared, const PatrolDynamicsOptions& options,
+                                  PatrolRunResult& result) {
   const auto width = static_cast<std::size_t>(agents);
   result.feature_probabilities.assign(width, {});
   result.error_model.assign(width, {});
   if (shared) {
-    IRL_RETURN_IF_ERROR(LearnObservedTransitions(observed, base, *models[0], successors, result.feature_probabilities[0],
-                                                 result.error_model[0]));
+    IRL_RETURN_IF_ERROR(LearnObservedTransitions(observed, base, *models[0], successors, options,
+                                                 result.feature_probabilities[0], result.error_model[0]));
     for (std::size_t i = 1; i < width; ++i) {
       result.feature_probabilities[i] = result.feature_probabilities[0];
       result.error_model[i] = result.error_model[0];
@@ -105,8 +108,8 @@ Status LearnPatrollersTransitions(const TrajectoryStorage& observed, const MdpVi
                         static_cast<std::size_t>(std::max<std::int32_t>(1, observed.total_steps())));
   for (std::size_t i = 0; i < width; ++i) {
     IRL_RETURN_IF_ERROR(CopyAgentTrajectories(observed, static_cast<std::int32_t>(i), part));
-    IRL_RETURN_IF_ERROR(LearnObservedTransitions(part, base, *models[i], successors, result.feature_probabilities[i],
-                                                 result.error_model[i]));
+    IRL_RETURN_IF_ERROR(LearnObservedTransitions(part, base, *models[i], successors, options,
+                                                 result.feature_probabilities[i], result.error_model[i]));
   }
   return Status::kOk;
 }
@@ -392,6 +395,9 @@ void ValidatePatrolOptions(const PatrolRunOptions& options) {
     throw std::invalid_argument("--damaged-wheel " + std::to_string(options.damaged_left_wheel) +
                                 ": 0 (no damage) or a success probability in (0, 1]");
   }
+  if (!(options.transition_prior >= 0.0) || !std::isfinite(options.transition_prior)) {
+    throw std::invalid_argument("--transition-prior: a pseudo-count >= 0");
+  }
   if (options.shared_transitions && options.method != PatrolMethod::kMirlStarTInt &&
       options.method != PatrolMethod::kKnownRT) {
     throw std::invalid_argument(
@@ -456,6 +462,9 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
     learned_t.push_back(std::make_unique<HostMdp>(learned_sizes, mdp.discount));
   }
   std::unique_ptr<HostMdp> candidates;
+  const PatrolDynamicsOptions dynamics = options.transition_prior > 0.0
+                                             ? PatrolDynamicsOptions{options.transition_prior, true}
+                                             : PatrolDynamicsOptions::AsSeen();
   PatrolRunResult result;
   if (dbn_em) {
     candidates = std::make_unique<HostMdp>(learned_sizes, mdp.discount);
@@ -466,7 +475,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   } else if (learns_t) {
     const HostTrajectories nothing(kAgents, 1);
     Check(LearnPatrollersTransitions(nothing, mdp, learned_t, kAgents, kLearnedSuccessors, options.shared_transitions,
-                                     result),
+                                     dynamics, result),
           "the observer's model");
   }
   // Known Policy knows the true transition functions too.
@@ -533,7 +542,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
           LearnPatrollersTransitionsDbnEm(observed, candidates->view(), hidden, learned_t, kAgents, deadline, result));
     } else if (learns_t) {
       IRL_RETURN_IF_ERROR(LearnPatrollersTransitions(observed, mdp, learned_t, kAgents, kLearnedSuccessors,
-                                                     options.shared_transitions, result));
+                                                     options.shared_transitions, dynamics, result));
     }
     if (PatrolKnowsWeights(options.method)) {
       for (std::int32_t i = 0; i < kAgents; ++i) {

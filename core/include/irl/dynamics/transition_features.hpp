@@ -269,6 +269,22 @@ struct ObservedTransitionCounts {
   return status;
 }
 
+/// Adds the pseudo-counts of a symmetric Beta(`pseudo_count`, `pseudo_count`) prior to every
+/// constraint's observed rate: successes + pseudo_count and attempts + 2 pseudo_count, so that
+/// the rate is the prior's posterior mean. A rate of 1 is then below 1, and no longer pins every
+/// feature of its set at 1 whatever the other constraints say: with the dissertation's rates as
+/// seen (pseudo_count 0, Eq. 5.3), three turns that all succeeded outweigh 77 forward moves of
+/// which 8 failed (irl/domains/patrol_dynamics.hpp). Fails with kInvalidArgument
+/// unless pseudo_count is finite and >= 0. O(constraints).
+[[nodiscard]] inline Status AddRatePrior(std::span<FeatureConstraint> constraints, double pseudo_count) {
+  if (!(pseudo_count >= 0.0) || !IsFinite(pseudo_count)) return Status::kInvalidArgument;
+  for (FeatureConstraint& c : constraints) {
+    c.successes += pseudo_count;
+    c.attempts += 2.0 * pseudo_count;
+  }
+  return Status::kOk;
+}
+
 /// Checks constraints given to a solver: a non-empty mask within `features`, attempts > 0 and
 /// finite, 0 <= successes <= attempts. Fails with kInvalidArgument (sizes, masks, attempts) or
 /// kBadProbability (successes). O(constraints).

@@ -4,8 +4,10 @@
 /// patrol map): the seen transitions' success rates, pooled by the differential-drive mapping's
 /// feature sets (irl/domains/patrol.hpp), give the 4 transition features' success
 /// probabilities by the exact program (section 5.2.2), and the unintended outcomes choose the
-/// error model (Eq. 5.5). `irl patrol --method mirl-star-t-int` and the firmware program both
-/// learn through LearnPatrolDynamics, so they learn the same model from the same steps.
+/// error model (Eq. 5.5); beyond the dissertation, a Beta prior on the rates and constraints
+/// weighed by their attempts (PatrolDynamicsOptions). `irl patrol --method mirl-star-t-int` and
+/// the firmware program both learn through LearnPatrolDynamics, so they learn the same model
+/// from the same steps.
 /// Allocation-free: the caller gives the constraint buffer, an arena and the positions' scratch.
 
 #include <cstddef>
@@ -21,6 +23,29 @@
 #include "irl/mdp/trajectory.hpp"
 
 namespace irl {
+
+/// The pseudo-count of the Beta prior LearnPatrolDynamics puts on every observed success rate
+/// (AddRatePrior): the Jeffreys prior, Beta(1/2, 1/2). The observer's log has about 90 steps of
+/// a patroller, of which a handful are turns, and a turn seen three times that succeeded three
+/// times has a rate of exactly 1, which pins its wheel, navigation and floor at 1 and so every
+/// forward move at 1, whatever the forward moves seen (on the attempt of `irl patrol --seed 3
+/// --observability 1 --damaged-wheel 0.5`, the sound patroller's 8 failures in 77 forward
+/// moves). Known R/T (`known-r-t`, `--damaged-wheel 0.5 --rollouts 64 --no-clock`, seeds 1-40,
+/// observability 0.5) reached the goal 17 times with the rates as seen, 18 with the constraints
+/// weighted by attempts alone, 27 with this prior alone and 29 with both (Known Policy 34).
+inline constexpr double kPatrolTransitionPrior = 0.5;
+
+/// How LearnPatrolDynamics turns the counts into a program.
+struct PatrolDynamicsOptions {
+  /// The Beta prior's pseudo-count on each constraint's rate; 0: the rates as seen (Eq. 5.3).
+  double prior = kPatrolTransitionPrior;
+  /// Weigh each constraint's misfit by its attempts (ExactFeatureSolverOptions); false: alike,
+  /// as the dissertation's L' does.
+  bool weight_by_attempts = true;
+
+  /// The dissertation's program: the rates as seen, every constraint weighed alike.
+  [[nodiscard]] static constexpr PatrolDynamicsOptions AsSeen() { return PatrolDynamicsOptions{0.0, false}; }
+};
 
 /// What LearnPatrolDynamics found besides the probabilities.
 struct PatrolDynamicsEstimate {
@@ -50,15 +75,17 @@ struct PatrolDynamicsEstimate {
 }
 
 /// Learns from `observed` (any agents' trajectories; pass one agent's to learn its own model):
-/// counts the seen transitions into `constraints`, solves the exact program for the 4 features'
-/// probabilities into `probabilities` (1 each when no transition was seen) with its workspace
+/// counts the seen transitions into `constraints` (the counts as seen go to estimate->counts,
+/// the constraints get `options.prior`'s pseudo-counts), solves the exact program for the 4
+/// features' probabilities into `probabilities` (1 each when no transition was seen) with its workspace
 /// carved from `arena` (PatrolDynamicsBytes), and chooses the error model, Nearby States with
 /// the states' positions written into `positions` (2 S doubles). Fails with kInvalidArgument on
 /// sizes, kCapacityExceeded when `constraints` or the arena is too small, or a solver's status.
 [[nodiscard]] inline Status LearnPatrolDynamics(const TransitionFeatureStorage& table, const TrajectoryStorage& observed,
                                                 std::span<FeatureConstraint> constraints, Arena& arena,
                                                 std::span<double> positions, std::span<double> probabilities,
-                                                PatrolDynamicsEstimate* estimate) {
+                                                PatrolDynamicsEstimate* estimate,
+                                                const PatrolDynamicsOptions& options = {}) {
   if (estimate == nullptr || probabilities.size() != static_cast<std::size_t>(kPatrolTransitionFeatures) ||
       positions.size() != 2 * static_cast<std::size_t>(kPatrolStates)) {
     return Status::kInvalidArgument;
@@ -67,11 +94,14 @@ struct PatrolDynamicsEstimate {
   IRL_RETURN_IF_ERROR(CountFeatureConstraints(table, observed, constraints, &estimate->counts));
   for (double& p : probabilities) p = 1.0;
   if (estimate->counts.constraints > 0) {
+    const std::span<FeatureConstraint> used = constraints.first(static_cast<std::size_t>(estimate->counts.constraints));
+    IRL_RETURN_IF_ERROR(AddRatePrior(used, options.prior));
+    ExactFeatureSolverOptions solver;
+    solver.weight_by_attempts = options.weight_by_attempts;
     ExactFeatureSolverWorkspace workspace;
     IRL_RETURN_IF_ERROR(workspace.Create(arena, kPatrolTransitionFeatures, estimate->counts.constraints));
-    IRL_RETURN_IF_ERROR(SolveFeatureProbabilitiesExact(
-        constraints.first(static_cast<std::size_t>(estimate->counts.constraints)), kPatrolTransitionFeatures,
-        ExactFeatureSolverOptions{}, workspace, probabilities, &estimate->solve));
+    IRL_RETURN_IF_ERROR(
+        SolveFeatureProbabilitiesExact(used, kPatrolTransitionFeatures, solver, workspace, probabilities, &estimate->solve));
   }
   IRL_RETURN_IF_ERROR(PatrolStatePositions(PatrolOptions{}, positions));
   return ChooseErrorModel(table, observed, StatePositions{positions, kPatrolNearbyRadius}, &estimate->error_model);

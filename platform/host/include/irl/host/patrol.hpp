@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "irl/domains/patrol_dynamics.hpp"
 #include "irl/domains/patrol_task.hpp"
 
 namespace irl::host {
@@ -176,6 +177,11 @@ struct PatrolRunOptions {
   /// mirl-star-t-int: learn one transition function from both patrollers' observed steps and
   /// give it to both (as the firmware program does), not one per patroller.
   bool shared_transitions = false;
+  /// mirl-star-t-int and known-r-t: the pseudo-count of the Beta prior on each seen success rate
+  /// of the transition features, with the constraints weighed by their attempts
+  /// (PatrolDynamicsOptions, kPatrolTransitionPrior says why 0.5); 0: the dissertation's program,
+  /// the rates as seen and the constraints weighed alike.
+  double transition_prior = kPatrolTransitionPrior;
   /// When not empty, a PNG of the attempt is written here (docs/patrol.md: the picture).
   std::string picture;
   /// When not empty, what the observer saw during its observation is written here as a
