@@ -278,7 +278,7 @@ EStepPoint EStepRuns(const char* method, int length, int trajectories, int trial
   return p;
 }
 
-TEST(R6ExactAgainstSampledEStep, EnumerationWorkAndTimeGrowFarFasterThanGibbs) {
+TEST(R6ExactAgainstSampledEStep, EnumerationWorkGrowsFarFasterThanGibbsDraws) {
   constexpr int kTrials = 8;
   const EStepPoint enum_small = EStepRuns("hdem-enumerate", 5, 2, kTrials);
   const EStepPoint enum_large = EStepRuns("hdem-enumerate", 6, 10, kTrials);
@@ -317,11 +317,11 @@ TEST(R6ExactAgainstSampledEStep, EnumerationWorkAndTimeGrowFarFasterThanGibbs) {
               completion_growth, draw_growth, enum_growth, gibbs_growth, enum_time_large.size(), capped,
               Mean(enum_time_large), Mean(gibbs_time_large));
   // Measured: completions 313x, draws 4.0x; time 17.6x against 3.5x; 5.3e-3 s against 3.4e-4 s.
+  // Only the work is asserted: the times are wall-clock and depend on what else the machine
+  // runs (a loaded machine once gave a ratio below 2), so they are printed for the reader, and
+  // measured on an idle machine by `irl_experiment r6` (docs/gallery/r6.png).
   EXPECT_GT(completion_growth, 20.0 * draw_growth);
   ASSERT_GE(enum_time_large.size(), 2u);
-  // Times are wall-clock and so noisy; the margins are several times below the measured ones.
-  EXPECT_GT(enum_growth, gibbs_growth);
-  EXPECT_GT(Mean(enum_time_large), 2.0 * Mean(gibbs_time_large));
 }
 
 // ---------------------------------------------------------------------------------------------
