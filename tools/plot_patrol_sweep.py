@@ -68,15 +68,19 @@ def flag_pairs(text):
 
 
 def label_by_flags(rows):
-    """Appends to each row's method the flags in which the rows differ, so that the same method
-    from two sweeps (say --damaged-wheel 0.5 and 0.98) draws as two."""
+    """Appends to each row's method the flags in which that method's rows differ, so that the
+    same method from two sweeps (say --damaged-wheel 0.5 and 0.98) draws as two; a flag a row
+    does not give is labelled as the default."""
     sets = [dict(flag_pairs(r.get("flags"))) for r in rows]
-    names = sorted({n for s in sets for n in s})
-    differing = [n for n in names if len({s.get(n) for s in sets}) > 1]
+    labels = []
     for r, s in zip(rows, sets):
-        extra = " ".join(("%s %s" % (n[2:], s[n])).strip() if n in s else "no " + n[2:] for n in differing)
-        if extra:
-            r["method"] = "%s (%s)" % (r["method"], extra)
+        mine = [t for q, t in zip(rows, sets) if q["method"] == r["method"]]
+        names = sorted({n for t in mine for n in t})
+        differing = [n for n in names if len({t.get(n) for t in mine}) > 1]
+        extra = ", ".join(("%s %s" % (n[2:], s[n])).strip() if n in s else n[2:] + " default" for n in differing)
+        labels.append("%s (%s)" % (r["method"], extra) if extra else r["method"])
+    for r, label in zip(rows, labels):
+        r["method"] = label
 
 
 def ordered(values):
@@ -109,7 +113,9 @@ def main(argv):
     lines_mode = len(observes) > 1
     panels = [("success_rate", "success rate\n(bars: 95 % Wilson interval)"),
               ("timed_out_share", "timed out\n(no safe start found)"), ("mean_lba", "mean LBA")]
-    fig, axes = plt.subplots(len(panels), len(levels), figsize=(4.2 * len(levels) + 1.6, 9.0), squeeze=False,
+    # Bars need room: a panel widens past 4.2 inches with more than 13 methods.
+    width = 4.2 if lines_mode else max(4.2, 0.32 * len(methods))
+    fig, axes = plt.subplots(len(panels), len(levels), figsize=(width * len(levels) + 1.6, 9.0), squeeze=False,
                              sharey="row", sharex="col")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for r in rows:

@@ -975,11 +975,13 @@ TEST_F(IrlProgram, PatrolLearnedTMethodLearnsTheTransitionFunctionFirst) {
 // iteration, and the log likelihood it reports is that of the counts in the observations file
 // under them, log(1/124) for the first state (the uniform start) plus the sum of n log(n / N)
 // over the seen outcomes of each seen state-action. With half the hallway hidden, EM iterates
-// over the hidden steps, and fewer state-actions are seen.
+// over the hidden steps, and fewer state-actions are seen. (The table over the neighbouring
+// states, which learns these as the default full table does and runs 10 times faster.)
 TEST_F(IrlProgram, PatrolDbnEmLearnsATableFromTheObservedSteps) {
   const auto run = [&](const std::string& level) {
-    return nlohmann::json::parse(Ok("patrol --method dbn-em --seed 3 --observe 180 --no-clock --quiet --observability " +
-                                    level + " --observations ex/seen-" + level + ".csv"));
+    return nlohmann::json::parse(Ok("patrol --method dbn-em --dbn-candidates neighbours --seed 3 --observe 180 "
+                                    "--no-clock --quiet --observability " + level + " --observations ex/seen-" +
+                                    level + ".csv"));
   };
   // Per patroller: the seen outcomes of each state-action (both ends and the action seen).
   const auto counts = [&](const std::string& level) {
@@ -1008,19 +1010,20 @@ TEST_F(IrlProgram, PatrolDbnEmLearnsATableFromTheObservedSteps) {
     }
     return seen;
   };
-  const nlohmann::json all = run("1");
+  const nlohmann::json fully_seen = run("1");
   const auto full = counts("1");
-  ASSERT_EQ(all["dbn_em_iterations"].size(), 2u);
+  EXPECT_EQ(fully_seen["dbn_em_candidates"], "neighbours");
+  ASSERT_EQ(fully_seen["dbn_em_iterations"].size(), 2u);
   for (std::size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(all["dbn_em_iterations"][i], 2);
-    EXPECT_EQ(all["dbn_em_rows_seen"][i].get<std::size_t>(), full[i].size());
+    EXPECT_EQ(fully_seen["dbn_em_iterations"][i], 2);
+    EXPECT_EQ(fully_seen["dbn_em_rows_seen"][i].get<std::size_t>(), full[i].size());
     double log_likelihood = std::log(1.0 / 124.0);
     for (const auto& [row, outcomes] : full[i]) {
       int total = 0;
       for (const auto& [next, n] : outcomes) total += n;
       for (const auto& [next, n] : outcomes) log_likelihood += n * std::log(static_cast<double>(n) / total);
     }
-    EXPECT_NEAR(all["dbn_em_log_likelihood"][i].get<double>(), log_likelihood, 1e-9) << "patroller " << i;
+    EXPECT_NEAR(fully_seen["dbn_em_log_likelihood"][i].get<double>(), log_likelihood, 1e-9) << "patroller " << i;
     EXPECT_LT(log_likelihood, std::log(1.0 / 124.0));  // some seen move failed: the table is not all ones
   }
   const nlohmann::json half = run("0.5");
@@ -1030,7 +1033,10 @@ TEST_F(IrlProgram, PatrolDbnEmLearnsATableFromTheObservedSteps) {
     EXPECT_EQ(half["dbn_em_rows_seen"][i].get<std::size_t>(), part[i].size());
     EXPECT_LT(part[i].size(), full[i].size());
   }
-  EXPECT_FALSE(all.contains("feature_probabilities"));
+  EXPECT_FALSE(fully_seen.contains("feature_probabilities"));
+  ExpectBadInput("patrol --method dbn-em --dbn-candidates some", "irl: --dbn-candidates some: all or neighbours");
+  ExpectBadInput("patrol --method mirl-star-t-int --dbn-candidates all",
+                 "irl: --dbn-candidates: mirl-star-t-int does not use it (only dbn-em)");
   ExpectBadInput("patrol --method dbn-em --shared-transitions",
                  "irl: --shared-transitions: dbn-em does not learn the transition features (only mirl-star-t-int and "
                  "known-r-t)");
@@ -1151,8 +1157,16 @@ TEST_F(IrlProgram, PatrolDamagedWheelIsLearnedPerPatroller) {
   const nlohmann::json learned = nlohmann::json::parse(Ok(attempt + " --method mirl-star-t-int"));
   EXPECT_EQ(learned["damaged_left_wheel"].get<double>(), 0.5);
   const auto p = [&](int agent, int feature) { return learned["feature_probabilities"][agent][feature].get<double>(); };
+  // Seen in these 300 s: the sound patroller's forward moves 57 of 69, right turns 3 of 3, left
+  // turns 6 of 6; the damaged one's forward moves 34 of 68, right turns 2 of 4, left turns 3 of 4,
+  // stops 8 of 8. Under the Beta(1/2, 1/2) prior each patroller's three rates have an exact
+  // solution: left wheel x right wheel x navigation = forward, left wheel x navigation = right
+  // turns, right wheel x navigation = left turns (the floor 1): the sound patroller's left wheel
+  // (57.5/70) / (6.5/7) = 0.885, the damaged one's (34.5/69) / (3.5/5) = 0.714, its right wheel 1.
+  EXPECT_NEAR(p(0, 0), (57.5 / 70.0) / (6.5 / 7.0), 1e-6);
+  EXPECT_NEAR(p(1, 0), (34.5 / 69.0) / (3.5 / 5.0), 1e-6);
   EXPECT_LT(p(1, 0), p(1, 1) - 0.2);  // the damaged patroller: left wheel below its right wheel
-  EXPECT_LT(p(1, 0), p(0, 0) - 0.2);  // and below the sound patroller's left wheel
+  EXPECT_LT(p(1, 0), p(0, 0) - 0.15);  // and below the sound patroller's left wheel
   // One model from both patrollers' steps: its left wheel between the two patrollers' own.
   const nlohmann::json shared =
       nlohmann::json::parse(Ok(attempt + " --method mirl-star-t-int --shared-transitions"));
@@ -1178,7 +1192,8 @@ TEST_F(IrlProgram, PatrolDamagedWheelIsLearnedPerPatroller) {
                  "irl: ex/d.csv:2: written with other settings (small,random,180.0,0.5,1,60,1.0,1200.0,best,"
                  "none;damaged_wheel=0.5); resume with the same --map, --method, --observe, --observability, "
                  "--rollouts, --horizon, --cpu-scale, --time-limit, --start, --no-clock, --l2, --search-iterations, "
-                 "--damaged-wheel and --shared-transitions, or write to another file");
+                 "--damaged-wheel, --shared-transitions, --transition-prior and --dbn-candidates, or write to "
+                 "another file");
   ExpectBadInput("patrol --damaged-wheel 0 --method random", "irl: --damaged-wheel 0: a success probability in (0, 1]");
   ExpectBadInput("patrol --damaged-wheel 1.5 --method random", "irl: --damaged-wheel 1.5: a success probability in (0, 1]");
   ExpectBadInput("patrol --shared-transitions --method mirl-star-int",
@@ -1207,7 +1222,8 @@ TEST_F(IrlProgram, PatrolSearchIterationsLimitTheMirlStarSearch) {
                  "irl: ex/s.csv:2: written with other settings (small,mirl-star,60.0,0.5,1,60,1.0,1200.0,best,"
                  "none;search_iterations=2); resume with the same --map, --method, --observe, --observability, "
                  "--rollouts, --horizon, --cpu-scale, --time-limit, --start, --no-clock, --l2, --search-iterations, "
-                 "--damaged-wheel and --shared-transitions, or write to another file");
+                 "--damaged-wheel, --shared-transitions, --transition-prior and --dbn-candidates, or write to "
+                 "another file");
   ExpectBadInput("patrol --method random --search-iterations 3",
                  "irl: --search-iterations: random does not use it (only the mIRL* methods)");
   ExpectBadInput("patrol --method hdem-gibbs --search-iterations 3",
@@ -1243,8 +1259,8 @@ TEST_F(IrlProgram, PatrolTrialsAppendOneRowEachAndResume) {
   ExpectBadInput("patrol --method random --no-clock --seed 1 --quiet --csv ex/t.csv --trials 2",
                  "irl: ex/t.csv:2: written with other settings (small,known-policy,180.0,0.5,16,60,1.0,1200.0,best,none); "
                  "resume with the same --map, --method, --observe, --observability, --rollouts, --horizon, "
-                 "--cpu-scale, --time-limit, --start, --no-clock, --l2, --search-iterations, --damaged-wheel and "
-                 "--shared-transitions, or write to another file");
+                 "--cpu-scale, --time-limit, --start, --no-clock, --l2, --search-iterations, --damaged-wheel, "
+                 "--shared-transitions, --transition-prior and --dbn-candidates, or write to another file");
   // A row cut off while it was written (no line end) is refused, naming its line.
   {
     std::ofstream cut(dir_ / "ex" / "t.csv", std::ios::app | std::ios::binary);

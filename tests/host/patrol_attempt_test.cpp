@@ -121,6 +121,57 @@ TEST(R13PatrolHiddenDataEm, AWeakPriorLetsHiddenDataEmFindWhereThePatrollersTurn
   EXPECT_EQ(strong, 0);
 }
 
+/// R15's attempts: the second patroller's left wheel at 0.5, observability 0.5, 180 s observed.
+PatrolRunResult DamagedWheelAttempt(PatrolMethod method, int seed) {
+  PatrolRunOptions o = Frozen(method, static_cast<std::uint64_t>(seed));
+  o.damaged_left_wheel = 0.5;
+  return RunPatrolAttempt(o);
+}
+
+TEST(R15DamagedWheel, DbnEmFindsNoPlanWhereTransitionFeaturesDo) {
+  // Section 7.3.4: DBN_EM, a table per state-action with no features shared among them, has
+  // nothing but its own completions to learn the rows at hidden states from, and none at all
+  // for a state-action that is never taken: the full table spreads a patroller there over the
+  // whole map, and the observer finds no safe start before the time limit.
+  // Measured on seeds 1-40 (docs/gallery/r15_success.csv): the full table timed out in 30
+  // attempts, the table over the neighbouring states in 22, mIRL*/T+Int in 1. The full table
+  // learns slowly (every row has 124 outcomes, 25 times the others' 5), so it is run on seeds 1
+  // and 3 only: both time out, and mIRL*/T+Int reaches the goal on seed 3; on seeds 1-8 the
+  // neighbours' table times out 6 times, mIRL*/T+Int never.
+  EXPECT_EQ(PatrolRunOptions{}.dbn_candidates, PatrolDbnCandidates::kAllStates);
+  int full = 0, features = 0, neighbours = 0;
+  for (const int seed : {1, 3}) full += DamagedWheelAttempt(PatrolMethod::kDbnEm, seed).outcome.timed_out ? 1 : 0;
+  EXPECT_TRUE(DamagedWheelAttempt(PatrolMethod::kMirlStarTInt, 3).outcome.goal_reached);
+  for (int seed = 1; seed <= 8; ++seed) {
+    features += DamagedWheelAttempt(PatrolMethod::kMirlStarTInt, seed).outcome.timed_out ? 1 : 0;
+  }
+  for (int seed = 1; seed <= 8; ++seed) {
+    PatrolRunOptions o = Frozen(PatrolMethod::kDbnEm, static_cast<std::uint64_t>(seed));
+    o.damaged_left_wheel = 0.5;
+    o.dbn_candidates = PatrolDbnCandidates::kNeighbours;
+    neighbours += RunPatrolAttempt(o).outcome.timed_out ? 1 : 0;
+  }
+  EXPECT_EQ(full, 2);
+  EXPECT_EQ(features, 0);
+  EXPECT_EQ(neighbours, 6);
+}
+
+TEST(R15DamagedWheel, KnownRewardWithTheLearnedTBeatsEveryFixedT) {
+  // Fig. 7.17a's Known R/T against Known R: the true weights, T learned from the observations or
+  // fixed at 70 to 95 %. On seeds 1-40: 27 against 17, 12, 8 and 7; on seeds 1-8, 4 against 2,
+  // 1, 0 and 1.
+  const auto reached = [](PatrolMethod method) {
+    int n = 0;
+    for (int seed = 1; seed <= 8; ++seed) n += DamagedWheelAttempt(method, seed).outcome.goal_reached ? 1 : 0;
+    return n;
+  };
+  EXPECT_EQ(reached(PatrolMethod::kKnownRT), 4);
+  EXPECT_EQ(reached(PatrolMethod::kKnownR70), 2);
+  EXPECT_EQ(reached(PatrolMethod::kKnownR80), 1);
+  EXPECT_EQ(reached(PatrolMethod::kKnownR90), 0);
+  EXPECT_EQ(reached(PatrolMethod::kKnownR95), 1);
+}
+
 TEST(PatrolAttempt, TheSummaryHasTheOutcomeTheWeightsAndTheAccuracy) {
   const PatrolRunOptions o = Frozen(PatrolMethod::kKnownPolicy, 3);
   const PatrolRunResult r = RunPatrolAttempt(o);

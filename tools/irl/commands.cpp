@@ -1291,7 +1291,8 @@ std::string PatrolSettingsColumns(const PatrolCommandOptions& o) {
          (o.search_iterations_given ? ";search_iterations=" + std::to_string(o.search_iterations) : "") +
          (o.damaged_wheel_given ? ";damaged_wheel=" + Number(o.damaged_wheel) : "") +
          (o.shared_transitions ? ";shared_transitions" : "") +
-         (learns_features ? ";transition_prior=" + Number(o.transition_prior) : "");
+         (learns_features ? ";transition_prior=" + Number(o.transition_prior) : "") +
+         (o.method == "dbn-em" ? ";dbn_candidates=" + o.dbn_candidates : "");
 }
 
 std::string PatrolCsvRow(const PatrolCommandOptions& o, std::uint64_t seed, const host::PatrolRunResult& r) {
@@ -1352,7 +1353,8 @@ std::vector<PatrolCsvAttempt> ReadPatrolCsv(const PatrolCommandOptions& o) {
       throw BadInput(o.csv + ":" + std::to_string(line) + ": written with other settings (" + written +
                      "); resume with the same --map, --method, --observe, --observability, --rollouts, "
                      "--horizon, --cpu-scale, --time-limit, --start, --no-clock, --l2, --search-iterations, "
-                     "--damaged-wheel and --shared-transitions, or write to another file");
+                     "--damaged-wheel, --shared-transitions, --transition-prior and --dbn-candidates, or write "
+                     "to another file");
     }
     std::vector<std::string> cells;
     std::size_t k = settings.size();
@@ -1422,6 +1424,8 @@ host::PatrolRunOptions PatrolRun(const PatrolCommandOptions& options, const host
   run.damaged_left_wheel = options.damaged_wheel;
   run.shared_transitions = options.shared_transitions;
   run.transition_prior = options.transition_prior;
+  run.dbn_candidates =
+      options.dbn_candidates == "neighbours" ? host::PatrolDbnCandidates::kNeighbours : host::PatrolDbnCandidates::kAllStates;
   run.start_rule = options.start == "earliest" ? PatrolStartRule::kEarliestPositive : PatrolStartRule::kBestValue;
   return run;
 }
@@ -1478,6 +1482,12 @@ void RunPatrol(const PatrolCommandOptions& given) {
       method->method != host::PatrolMethod::kKnownRT) {
     throw BadInput("--shared-transitions: " + options.method +
                    " does not learn the transition features (only mirl-star-t-int and known-r-t)");
+  }
+  if (options.dbn_candidates != "all" && options.dbn_candidates != "neighbours") {
+    throw BadInput("--dbn-candidates " + options.dbn_candidates.substr(0, 40) + ": all or neighbours");
+  }
+  if (options.dbn_candidates_given && method->method != host::PatrolMethod::kDbnEm) {
+    throw BadInput("--dbn-candidates: " + options.method + " does not use it (only dbn-em)");
   }
   if (options.transition_prior_given && method->method != host::PatrolMethod::kMirlStarTInt &&
       method->method != host::PatrolMethod::kKnownRT) {

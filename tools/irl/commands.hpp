@@ -144,9 +144,12 @@ struct PatrolCommandOptions {
   /// --transition-prior, mirl-star-t-int and known-r-t (host::PatrolRunOptions::transition_prior)
   double transition_prior = kPatrolTransitionPrior;
   bool transition_prior_given = false;
+  /// --dbn-candidates, dbn-em: all or neighbours (host::PatrolRunOptions::dbn_candidates)
+  std::string dbn_candidates = "all";
+  bool dbn_candidates_given = false;
   double damaged_wheel = 0.0;       ///< --damaged-wheel P (host::PatrolRunOptions::damaged_left_wheel)
   bool damaged_wheel_given = false;
-  bool shared_transitions = false;  ///< --shared-transitions (mirl-star-t-int)
+  bool shared_transitions = false;  ///< --shared-transitions (mirl-star-t-int, known-r-t)
   std::string start = "best";  ///< --start best|earliest
   std::string out;
   int trials = 0;    ///< --trials N: attempts with seeds seed .. seed + N - 1

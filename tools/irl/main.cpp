@@ -309,6 +309,9 @@ int Run(int argc, char** argv) {
                          "the transition features, the constraints weighed by their attempts (default 0.5; 0: the "
                          "dissertation's program, the rates as seen and the constraints weighed alike)")
       ->check(CLI::NonNegativeNumber);
+  patrol_cmd->add_option("--dbn-candidates", patrol.dbn_candidates,
+                         "dbn-em: the outcomes its table may give a state-action: all (every state, a full table, the "
+                         "default) or neighbours (the states the map's actions lead to from it)");
   patrol_cmd->add_option("--picture", patrol.picture,
                          "draw the attempt as a PNG: the map, what the observer sees, the last forecast, the "
                          "patrollers' visits and the observer's walk");
@@ -388,6 +391,7 @@ int Run(int argc, char** argv) {
     patrol.l2_given = patrol_cmd->count("--l2") > 0;
     patrol.search_iterations_given = patrol_cmd->count("--search-iterations") > 0;
     patrol.transition_prior_given = patrol_cmd->count("--transition-prior") > 0;
+    patrol.dbn_candidates_given = patrol_cmd->count("--dbn-candidates") > 0;
     patrol.damaged_wheel_given = patrol_cmd->count("--damaged-wheel") > 0;
     irl::tools::ParseCpuScale(patrol_cpu_scale, patrol);
     irl::tools::RunPatrol(patrol);

@@ -84,7 +84,7 @@ Status LearnObservedTransitions(const TrajectoryStorage& observed, const MdpView
   return built;
 }
 
-/// mirl-star-t-int's models, one per patroller (`agents` of them): each learned from that
+/// mirl-star-t-int's and known-r-t's models, one per patroller (`agents` of them): each learned from that
 /// patroller's observed steps into models[i], or with `shared` one learned from both patrollers'
 /// steps (as the firmware program does) into models[0], which every patroller then uses. The
 /// learned probabilities and error models go to `result`, one entry per patroller.
@@ -114,11 +114,12 @@ Status LearnPatrollersTransitions(const TrajectoryStorage& observed, const MdpVi
   return Status::kOk;
 }
 
-/// dbn-em's candidate outcomes, into `out`: every state-action of the map `base` may lead to any
-/// state that one of the map's actions leads to from its state (the cells ahead, the turns and
-/// staying put), each with the same probability. DBN_EM is told which states neighbour which,
-/// as the transition features are, but not which action goes where nor how often it fails.
-Status BuildNeighbourCandidates(const MdpView& base, std::int32_t successors, MdpStorage& out) {
+/// dbn-em's candidate outcomes, into `out`, each with the same probability: with `all_states`
+/// every state-action of the map `base` may lead to any state (a full table, as the
+/// dissertation's DBN has), else to the states one of the map's actions leads to from its state
+/// (the cells ahead, the turns and staying put: DBN_EM is then told which states neighbour
+/// which, as the transition features are, but not which action goes where nor how often it fails).
+Status BuildDbnCandidates(const MdpView& base, bool all_states, std::int32_t successors, MdpStorage& out) {
   MdpSizes sizes = base.sizes;
   sizes.successors = successors;
   IRL_RETURN_IF_ERROR(out.Reset(sizes, base.discount));
@@ -131,6 +132,10 @@ Status BuildNeighbourCandidates(const MdpView& base, std::int32_t successors, Md
         const std::int32_t next = base.Next(s, a, k);
         if (std::find(near.begin(), near.end(), next) == near.end()) near.push_back(next);
       }
+    }
+    if (all_states) {
+      near.clear();
+      for (std::int32_t x = 0; x < base.num_states(); ++x) near.push_back(x);
     }
     for (std::int32_t a = 0; a < base.num_actions(); ++a) {
       for (std::int32_t f = 0; f < base.num_features(); ++f) IRL_RETURN_IF_ERROR(out.SetFeature(s, a, f, base.Feature(s, a, f)));
@@ -440,8 +445,9 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
       mdps[static_cast<std::size_t>(i)] = wheel_storage.back()->view();
     }
   }
-  // The observer's model of the patrollers: their MDP, or under a fixed-T method the same map
-  // with the success rate it assumes; it learns and predicts with it.
+  // The observer's model of the patrollers: their MDP, or under a fixed-T method (fixed-t-*,
+  // known-r-70 to -95) the same map with the success rate it assumes; it learns and predicts
+  // with it.
   PatrolOptions assumed = patrol;
   assumed.success_probability = PatrolAssumedSuccess(options.method);
   auto model_storage = std::make_unique<PatrolMdp>();
@@ -449,13 +455,15 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   // mirl-star-t-int, known-r-t and dbn-em learn their model at each decision, with room for
   // the intended outcome and those of the other actions: every solver sweeps every outcome slot
   // of a row, so room for Uniform's 124 would cost 25 times these 5 (and these 5 already 2.5
-  // times the known T's 2). Before the first decision the transition features' model is what
-  // no observation gives, moves that always succeed; DBN_EM's is its uniform start.
+  // times the known T's 2). dbn-em's full table takes those 124 (--dbn-candidates all). Before
+  // the first decision the transition features' model is what no observation gives, moves that
+  // always succeed; DBN_EM's is its uniform start.
   const bool learns_t = PatrolLearnsTransitions(options.method);
   const bool dbn_em = options.method == PatrolMethod::kDbnEm;
-  constexpr std::int32_t kLearnedSuccessors = 1 + kPatrolActions;
+  const bool full_table = dbn_em && options.dbn_candidates == PatrolDbnCandidates::kAllStates;
+  const std::int32_t learned_successors = full_table ? kPatrolStates : 1 + kPatrolActions;
   MdpSizes learned_sizes = mdp.sizes;
-  learned_sizes.successors = kLearnedSuccessors;
+  learned_sizes.successors = learned_successors;
   // One learned model per patroller, or one for both with --shared-transitions.
   std::vector<std::unique_ptr<HostMdp>> learned_t;
   for (std::int32_t i = 0; learns_t && i < (options.shared_transitions ? 1 : kAgents); ++i) {
@@ -468,13 +476,13 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   PatrolRunResult result;
   if (dbn_em) {
     candidates = std::make_unique<HostMdp>(learned_sizes, mdp.discount);
-    Check(BuildNeighbourCandidates(mdp, kLearnedSuccessors, *candidates), "dbn-em's candidate outcomes");
+    Check(BuildDbnCandidates(mdp, full_table, learned_successors, *candidates), "dbn-em's candidate outcomes");
     for (const std::unique_ptr<HostMdp>& m : learned_t) {
       Check(CopyMdpWithProbabilities(candidates->view(), candidates->view().probability, *m), "the observer's model");
     }
   } else if (learns_t) {
     const HostTrajectories nothing(kAgents, 1);
-    Check(LearnPatrollersTransitions(nothing, mdp, learned_t, kAgents, kLearnedSuccessors, options.shared_transitions,
+    Check(LearnPatrollersTransitions(nothing, mdp, learned_t, kAgents, learned_successors, options.shared_transitions,
                                      dynamics, result),
           "the observer's model");
   }
@@ -535,15 +543,7 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
   const auto learn = [&](const TrajectoryStorage& observed, std::span<const std::uint8_t> visible, double budget,
                          PatrolLearned& learned) -> Status {
     const Deadline deadline = options.frozen_clock ? Deadline{} : platform::DeadlineAfterSeconds(budget);
-    if (dbn_em) {
-      std::vector<std::uint8_t> hidden(visible.size());
-      for (std::size_t s = 0; s < visible.size(); ++s) hidden[s] = visible[s] != 0 ? 0 : 1;
-      IRL_RETURN_IF_ERROR(
-          LearnPatrollersTransitionsDbnEm(observed, candidates->view(), hidden, learned_t, kAgents, deadline, result));
-    } else if (learns_t) {
-      IRL_RETURN_IF_ERROR(LearnPatrollersTransitions(observed, mdp, learned_t, kAgents, kLearnedSuccessors,
-                                                     options.shared_transitions, dynamics, result));
-    }
+    // The methods given the true reward have it whatever the transition learning does.
     if (PatrolKnowsWeights(options.method)) {
       for (std::int32_t i = 0; i < kAgents; ++i) {
         for (std::int32_t f = 0; f < kPatrolFeatures; ++f) {
@@ -552,8 +552,19 @@ PatrolRunResult RunPatrolAttempt(const PatrolRunOptions& options) {
         learned.profile[static_cast<std::size_t>(i)] = kTrueProfile[i];
       }
       learned.interactions = true;
-      return Status::kOk;
     }
+    if (dbn_em) {
+      std::vector<std::uint8_t> hidden(visible.size());
+      for (std::size_t s = 0; s < visible.size(); ++s) hidden[s] = visible[s] != 0 ? 0 : 1;
+      IRL_RETURN_IF_ERROR(
+          LearnPatrollersTransitionsDbnEm(observed, candidates->view(), hidden, learned_t, kAgents, deadline, result));
+      // At the deadline DBN_EM keeps its last complete table, and the search that follows stops
+      // at once with its start, as every learner does when the mission's time runs out.
+    } else if (learns_t) {
+      IRL_RETURN_IF_ERROR(LearnPatrollersTransitions(observed, mdp, learned_t, kAgents, learned_successors,
+                                                     options.shared_transitions, dynamics, result));
+    }
+    if (PatrolKnowsWeights(options.method)) return Status::kOk;
     if (PatrolUsesHiddenDataEm(options.method)) {
       return LearnByHiddenDataEm(options, model, model_mdps, observed, visible, equilibria, equilibria_count, budget, pool,
                                  learned, result);
@@ -693,6 +704,7 @@ std::string PatrolResultJson(const PatrolRunOptions& options, const PatrolRunRes
     j["error_model"] = result.error_model;
   }
   if (options.method == PatrolMethod::kDbnEm) {
+    j["dbn_em_candidates"] = options.dbn_candidates == PatrolDbnCandidates::kAllStates ? "all" : "neighbours";
     j["dbn_em_iterations"] = result.dbn_em_iterations;
     j["dbn_em_log_likelihood"] = result.dbn_em_log_likelihood;
     j["dbn_em_rows_seen"] = result.dbn_em_rows_seen;

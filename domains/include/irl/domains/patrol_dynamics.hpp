@@ -24,20 +24,21 @@
 
 namespace irl {
 
-/// The pseudo-count of the Beta prior LearnPatrolDynamics puts on every observed success rate
-/// (AddRatePrior): the Jeffreys prior, Beta(1/2, 1/2). The observer's log has about 90 steps of
-/// a patroller, of which a handful are turns, and a turn seen three times that succeeded three
-/// times has a rate of exactly 1, which pins its wheel, navigation and floor at 1 and so every
-/// forward move at 1, whatever the forward moves seen (on the attempt of `irl patrol --seed 3
-/// --observability 1 --damaged-wheel 0.5`, the sound patroller's 8 failures in 77 forward
-/// moves). Known R/T (`known-r-t`, `--damaged-wheel 0.5 --rollouts 64 --no-clock`, seeds 1-40,
-/// observability 0.5) reached the goal 17 times with the rates as seen, 18 with the constraints
-/// weighted by attempts alone, 27 with this prior alone and 29 with both (Known Policy 34).
+/// The pseudo-count of the Beta prior LearnPatrolDynamics puts on the observed success rate of
+/// every feature set but the floor's (AddRatePrior): the Jeffreys prior, Beta(1/2, 1/2). The
+/// observer's log has about 90 steps of a patroller, of which a handful are turns, and a turn
+/// seen three times that succeeded three times has a rate of exactly 1, which pins its wheel,
+/// navigation and floor at 1 and so every forward move at 1, whatever the forward moves seen
+/// (on the attempt of `irl patrol --seed 3 --observability 1 --damaged-wheel 0.5`, the sound
+/// patroller's 8 failures in 77 forward moves). The floor-only set (Stop, Forward into a wall)
+/// keeps its rate as seen: its intended outcome is to stay, so under the Stop error model its
+/// failures cannot be seen. docs/reproduction.md (R14, R15) gives the effect on the patrol.
 inline constexpr double kPatrolTransitionPrior = 0.5;
 
 /// How LearnPatrolDynamics turns the counts into a program.
 struct PatrolDynamicsOptions {
-  /// The Beta prior's pseudo-count on each constraint's rate; 0: the rates as seen (Eq. 5.3).
+  /// The Beta prior's pseudo-count on each constraint's rate but the floor-only set's; 0: the
+  /// rates as seen (Eq. 5.3).
   double prior = kPatrolTransitionPrior;
   /// Weigh each constraint's misfit by its attempts (ExactFeatureSolverOptions); false: alike,
   /// as the dissertation's L' does.
@@ -76,18 +77,19 @@ struct PatrolDynamicsEstimate {
 
 /// Learns from `observed` (any agents' trajectories; pass one agent's to learn its own model):
 /// counts the seen transitions into `constraints` (the counts as seen go to estimate->counts,
-/// the constraints get `options.prior`'s pseudo-counts), solves the exact program for the 4
+/// the constraints but the floor-only one get `options.prior`'s pseudo-counts), solves the exact program for the 4
 /// features' probabilities into `probabilities` (1 each when no transition was seen) with its workspace
 /// carved from `arena` (PatrolDynamicsBytes), and chooses the error model, Nearby States with
 /// the states' positions written into `positions` (2 S doubles). Fails with kInvalidArgument on
-/// sizes, kCapacityExceeded when `constraints` or the arena is too small, or a solver's status.
+/// sizes or a negative or non-finite prior, kCapacityExceeded when `constraints` or the arena is too small, or a solver's status.
 [[nodiscard]] inline Status LearnPatrolDynamics(const TransitionFeatureStorage& table, const TrajectoryStorage& observed,
                                                 std::span<FeatureConstraint> constraints, Arena& arena,
                                                 std::span<double> positions, std::span<double> probabilities,
                                                 PatrolDynamicsEstimate* estimate,
                                                 const PatrolDynamicsOptions& options = {}) {
   if (estimate == nullptr || probabilities.size() != static_cast<std::size_t>(kPatrolTransitionFeatures) ||
-      positions.size() != 2 * static_cast<std::size_t>(kPatrolStates)) {
+      positions.size() != 2 * static_cast<std::size_t>(kPatrolStates) || !(options.prior >= 0.0) ||
+      !IsFinite(options.prior)) {
     return Status::kInvalidArgument;
   }
   *estimate = PatrolDynamicsEstimate{};
@@ -95,7 +97,14 @@ struct PatrolDynamicsEstimate {
   for (double& p : probabilities) p = 1.0;
   if (estimate->counts.constraints > 0) {
     const std::span<FeatureConstraint> used = constraints.first(static_cast<std::size_t>(estimate->counts.constraints));
-    IRL_RETURN_IF_ERROR(AddRatePrior(used, options.prior));
+    // The floor-only set is Stop's and a Forward into a wall's, whose intended outcome is to
+    // stay: under the Stop error model a failure there looks like a success, so its rate of 1
+    // says nothing about the floor and keeps no prior (it pins the floor at 1, as section 5.4's
+    // reduction does).
+    const auto floor = static_cast<TransitionFeatureMask>(PatrolTransitionFeatureMask(0, PatrolAction::kStop));
+    for (FeatureConstraint& c : used) {
+      if (c.features != floor) IRL_RETURN_IF_ERROR(AddRatePrior(std::span<FeatureConstraint>(&c, 1), options.prior));
+    }
     ExactFeatureSolverOptions solver;
     solver.weight_by_attempts = options.weight_by_attempts;
     ExactFeatureSolverWorkspace workspace;

@@ -73,7 +73,7 @@ inline constexpr PatrolCpuTarget kPatrolCpuTargets[] = {
     {"host", 1.0, 1.0},
     // mIRL*+Int: about 0.84 s (0.69 to 0.99) against 0.083 s; Hidden Data EM about 9.4 s (8.4 to 10.5) against 0.80 s.
     {"cortex-a72", 10.0, 12.0},
-    // mIRL*+Int: 2.23e9 instructions, 3.7 s, against 0.083 s; Hidden Data EM 23.6e9, 39 s, against 0.80 s.
+    // mIRL*+Int: 2.28e9 instructions, 3.8 s, against 0.083 s; Hidden Data EM 23.6e9, 39 s, against 0.80 s.
     {"cortex-m7", 45.0, 49.0},
 };
 
@@ -141,8 +141,14 @@ inline constexpr PatrolMethodEntry kPatrolMethods[] = {
 
 /// The entry of `name`, or nullptr.
 [[nodiscard]] const PatrolMethodEntry* FindPatrolMethod(std::string_view name);
-/// "known-policy, random, ..." for messages.
+/// "known-policy, known-r-t, ..." for messages.
 [[nodiscard]] std::string PatrolMethodNames();
+
+/// The outcomes dbn-em's table may give a state-action (`irl patrol --dbn-candidates`).
+enum class PatrolDbnCandidates : std::uint8_t {
+  kAllStates,   ///< every state: a full table T(s, a, .) over the 124 states, as the dissertation's DBN
+  kNeighbours,  ///< the states the map's actions lead to from s (the cells ahead, the turns, staying)
+};
 
 /// Settings of one attempt.
 struct PatrolRunOptions {
@@ -174,14 +180,17 @@ struct PatrolRunOptions {
   /// this probability (R15's damaged wheel; Known Policy knows it, the other methods do not).
   /// 0: both walk the map's T, 92.5 % (section 7.2).
   double damaged_left_wheel = 0.0;
-  /// mirl-star-t-int: learn one transition function from both patrollers' observed steps and
-  /// give it to both (as the firmware program does), not one per patroller.
+  /// mirl-star-t-int and known-r-t: learn one transition function from both patrollers'
+  /// observed steps and give it to both (as the firmware program does), not one per patroller.
   bool shared_transitions = false;
   /// mirl-star-t-int and known-r-t: the pseudo-count of the Beta prior on each seen success rate
   /// of the transition features, with the constraints weighed by their attempts
   /// (PatrolDynamicsOptions, kPatrolTransitionPrior says why 0.5); 0: the dissertation's program,
   /// the rates as seen and the constraints weighed alike.
   double transition_prior = kPatrolTransitionPrior;
+  /// dbn-em: the outcomes its table may give a state-action; a state-action never seen keeps
+  /// its uniform start over them.
+  PatrolDbnCandidates dbn_candidates = PatrolDbnCandidates::kAllStates;
   /// When not empty, a PNG of the attempt is written here (docs/patrol.md: the picture).
   std::string picture;
   /// When not empty, what the observer saw during its observation is written here as a
@@ -196,7 +205,7 @@ struct PatrolRunOptions {
 /// What an attempt did.
 struct PatrolRunResult {
   PatrolAttemptOutcome outcome{};
-  std::vector<double> weights;           ///< N x F learned (true for known-policy, empty for random)
+  std::vector<double> weights;           ///< N x F learned (true for known-policy and known-r-*, empty for random)
   std::vector<double> lba;               ///< per patroller; empty for random
   std::vector<std::int32_t> equilibrium; ///< the most likely profile at interactions; empty if none
   std::vector<double> omega;             ///< mirl-star-int: omega of each pure equilibrium (FindPureEquilibria's order)
