@@ -1035,6 +1035,9 @@ TEST_F(IrlProgram, PatrolDbnEmLearnsATableFromTheObservedSteps) {
   }
   EXPECT_FALSE(fully_seen.contains("feature_probabilities"));
   ExpectBadInput("patrol --method dbn-em --dbn-candidates some", "irl: --dbn-candidates some: all or neighbours");
+  ExpectBadInput("patrol --method known-r-t --equilibrium-mixture",
+                 "irl: --equilibrium-mixture: known-r-t does not weigh the equilibria by omega (only mirl-star-int, "
+                 "fixed-t-*, mirl-star-t-int and dbn-em)");
   ExpectBadInput("patrol --method mirl-star-t-int --dbn-candidates all",
                  "irl: --dbn-candidates: mirl-star-t-int does not use it (only dbn-em)");
   ExpectBadInput("patrol --method dbn-em --shared-transitions",

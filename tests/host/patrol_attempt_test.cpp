@@ -121,6 +121,28 @@ TEST(R13PatrolHiddenDataEm, AWeakPriorLetsHiddenDataEmFindWhereThePatrollersTurn
   EXPECT_EQ(strong, 0);
 }
 
+TEST(R13PatrolHiddenDataEm, TheEquilibriumLearnedIsTheOnePlayedMoreOftenTheMoreIsSeen) {
+  // Beyond the dissertation (section 8.1): mhdem-int makes the equilibrium in use a latent
+  // variable of Hidden Data EM's E-step, so that it is learned with the weights instead of given.
+  // How often it names the one the patrollers play, (Sidestep, Stop), on seeds 1-8 after 180 s
+  // with the clock frozen: 2, 7, 8 and 8 times at observability 0.25, 0.5, 0.75 and 1 (with the
+  // clock charged, R13's 20 attempts a point: 5, 13, 15 and 20). Asserted at the first and last
+  // levels:
+  const auto named = [](double observability) {
+    int n = 0;
+    for (int seed = 1; seed <= 8; ++seed) {
+      PatrolRunOptions o = Frozen(PatrolMethod::kMhdemInt, static_cast<std::uint64_t>(seed));
+      o.observability = observability;
+      const PatrolRunResult r = RunPatrolAttempt(o);
+      EXPECT_EQ(r.omega.size(), 5u);
+      n += r.equilibrium == r.true_equilibrium ? 1 : 0;
+    }
+    return n;
+  };
+  EXPECT_EQ(named(0.25), 2);
+  EXPECT_EQ(named(1.0), 8);
+}
+
 /// R15's attempts: the second patroller's left wheel at 0.5, observability 0.5, 180 s observed.
 PatrolRunResult DamagedWheelAttempt(PatrolMethod method, int seed) {
   PatrolRunOptions o = Frozen(method, static_cast<std::uint64_t>(seed));

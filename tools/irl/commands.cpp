@@ -1483,6 +1483,13 @@ void RunPatrol(const PatrolCommandOptions& given) {
     throw BadInput("--shared-transitions: " + options.method +
                    " does not learn the transition features (only mirl-star-t-int and known-r-t)");
   }
+  if (options.equilibrium_mixture &&
+      (!host::PatrolSearchesWeights(method->method) || method->method == host::PatrolMethod::kMirlStar ||
+       method->method == host::PatrolMethod::kMirlStarNe)) {
+    throw BadInput("--equilibrium-mixture: " + options.method +
+                   " does not weigh the equilibria by omega (only mirl-star-int, fixed-t-*, mirl-star-t-int and "
+                   "dbn-em)");
+  }
   if (options.dbn_candidates != "all" && options.dbn_candidates != "neighbours") {
     throw BadInput("--dbn-candidates " + options.dbn_candidates.substr(0, 40) + ": all or neighbours");
   }

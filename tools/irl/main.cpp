@@ -254,9 +254,9 @@ int Run(int argc, char** argv) {
   CLI::App* patrol_cmd = app.add_subcommand(
       "patrol", "Run one attempt of the patrol penetration task (chapter 7): two simulated patrollers walk the "
                 "small map, the observer watches part of the hallway from its vantage point, learns their rewards "
-                "with --method, predicts them, plans a path on the time-extended MDP, waits and walks it. Prints "
-                "one JSON object: goal_reached, detected, timed_out, mission_seconds, learning_seconds, lba, "
-                "weights, ...");
+                "(and transition functions) with --method or is given them, predicts them, plans a path on the "
+                "time-extended MDP, waits and walks it. Prints one JSON object: goal_reached, detected, timed_out, "
+                "mission_seconds, learning_seconds, lba, weights, ...");
   patrol_cmd->add_option("--map", patrol.map, "the map (small: 31 hallway cells, 124 patroller states)");
   patrol_cmd->add_option("--method", patrol.method,
                          "known-policy, known-r-t, known-r-70 (-80, -90, -95), random, mirl-star, mirl-star-ne, "
@@ -283,8 +283,8 @@ int Run(int argc, char** argv) {
   patrol_cmd->add_flag("--no-clock", patrol.no_clock,
                        "charge no mission time for computing, so that an attempt is the same on every machine");
   patrol_cmd->add_flag("--equilibrium-mixture", patrol.equilibrium_mixture,
-                       "mirl-star-int: draw each projection's equilibrium by omega instead of predicting with the one "
-                       "of the largest omega");
+                       "mirl-star-int (and fixed-t-*, mirl-star-t-int, dbn-em): draw each projection's equilibrium by "
+                       "omega instead of predicting with the one of the largest omega");
   patrol_cmd->add_option("--start", patrol.start,
                          "when the observer leaves its vantage point: best (when the plan of the best discounted value "
                          "leaves, the default) or earliest (the first step at which leaving has a positive value)");
