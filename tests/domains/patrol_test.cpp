@@ -530,6 +530,19 @@ TEST(PatrolDomain, RejectsBadOptionsAndSmallStorage) {
 }
 
 
+/// The hand-made logs' states: A, the first hallway state whose Forward moves; B, where a Right
+/// turn at A leads; C, where a Forward move from A leads.
+struct TurnStates {
+  std::int32_t a = 0, b = 0, c = 0;
+};
+TurnStates FirstTurnStates() {
+  TurnStates t;
+  while (PatrolIntendedNext(t.a, PatrolAction::kForward) == t.a) ++t.a;
+  t.b = PatrolIntendedNext(t.a, PatrolAction::kRight);
+  t.c = PatrolIntendedNext(t.a, PatrolAction::kForward);
+  return t;
+}
+
 // LearnPatrolDynamics, the transition learner irl patrol and the firmware share, on a hand-made
 // log, with the rates as seen (the dissertation's program): at a hallway state A the patroller turns Right twice, the first turn failing (it stays:
 // the Stop error model), turns Left back, and moves Forward twice, the first move failing. Right
@@ -537,11 +550,9 @@ TEST(PatrolDomain, RejectsBadOptionsAndSmallStorage) {
 // the right wheel and not the left, succeeds. So the left wheel is learned at about 0.5, the
 // right wheel at 1, and Stop is the likeliest error model.
 TEST(PatrolDynamics, LearnsAWeakLeftWheelFromTheFailuresOfTheSetsThatUseIt) {
-  std::int32_t a = 0;
-  while (PatrolIntendedNext(a, PatrolAction::kForward) == a) ++a;
-  const std::int32_t b = PatrolIntendedNext(a, PatrolAction::kRight);
+  const TurnStates at = FirstTurnStates();
+  const std::int32_t a = at.a, b = at.b, c = at.c;
   ASSERT_EQ(PatrolIntendedNext(b, PatrolAction::kLeft), a);
-  const std::int32_t c = PatrolIntendedNext(a, PatrolAction::kForward);
   FixedTrajectories<1, 8> log;
   ASSERT_EQ(log.Begin(0), Status::kOk);
   const auto right = static_cast<std::int32_t>(PatrolAction::kRight);
@@ -588,11 +599,9 @@ TEST(PatrolDynamics, LearnsAWeakLeftWheelFromTheFailuresOfTheSetsThatUseIt) {
 // seen failed. Under the prior the turns' rate is 3.5 / 4 and the forward moves' 1.5 / 4, and
 // the learned forward move (the product of all four) comes out between the two, far below 1.
 TEST(PatrolDynamics, APriorKeepsTurnsThatAlwaysSucceededFromPinningEveryFeature) {
-  std::int32_t a = 0;
-  while (PatrolIntendedNext(a, PatrolAction::kForward) == a) ++a;
-  const std::int32_t b = PatrolIntendedNext(a, PatrolAction::kRight);
+  const TurnStates at = FirstTurnStates();
+  const std::int32_t a = at.a, b = at.b, c = at.c;
   ASSERT_EQ(PatrolIntendedNext(b, PatrolAction::kLeft), a);
-  const std::int32_t c = PatrolIntendedNext(a, PatrolAction::kForward);
   const auto right = static_cast<std::int32_t>(PatrolAction::kRight);
   const auto left = static_cast<std::int32_t>(PatrolAction::kLeft);
   const auto forward = static_cast<std::int32_t>(PatrolAction::kForward);

@@ -127,15 +127,15 @@ Status BuildDbnCandidates(const MdpView& base, bool all_states, std::int32_t suc
   std::vector<std::int32_t> near;
   for (std::int32_t s = 0; s < base.num_states(); ++s) {
     near.clear();
-    for (std::int32_t a = 0; a < base.num_actions(); ++a) {
-      for (int k = 0; k < base.SuccessorCount(s, a); ++k) {
-        const std::int32_t next = base.Next(s, a, k);
-        if (std::find(near.begin(), near.end(), next) == near.end()) near.push_back(next);
-      }
-    }
     if (all_states) {
-      near.clear();
       for (std::int32_t x = 0; x < base.num_states(); ++x) near.push_back(x);
+    } else {
+      for (std::int32_t a = 0; a < base.num_actions(); ++a) {
+        for (int k = 0; k < base.SuccessorCount(s, a); ++k) {
+          const std::int32_t next = base.Next(s, a, k);
+          if (std::find(near.begin(), near.end(), next) == near.end()) near.push_back(next);
+        }
+      }
     }
     for (std::int32_t a = 0; a < base.num_actions(); ++a) {
       for (std::int32_t f = 0; f < base.num_features(); ++f) IRL_RETURN_IF_ERROR(out.SetFeature(s, a, f, base.Feature(s, a, f)));
@@ -152,8 +152,8 @@ Status BuildDbnCandidates(const MdpView& base, bool all_states, std::int32_t suc
 
 /// dbn-em's models: each patroller's table learned by DBN_EM (LearnTransitionsDbnEm) from that
 /// patroller's observed steps over `candidates`, hidden steps confined to the states the
-/// observer does not see (`hidden`, S flags), into models[i]; a row never seen keeps its uniform
-/// start. The iterations, likelihoods and rows seen go to `result`.
+/// observer does not see (`hidden`, S flags), into models[i]; a row that gets no expected
+/// count keeps its uniform start. The iterations, likelihoods and rows seen go to `result`.
 Status LearnPatrollersTransitionsDbnEm(const TrajectoryStorage& observed, const MdpView& candidates,
                                        std::span<const std::uint8_t> hidden,
                                        std::span<const std::unique_ptr<HostMdp>> models, std::int32_t agents,
